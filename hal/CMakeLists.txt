@@ -1,0 +1,1 @@
+# Hardware abstraction: CAN (SocketCAN and in-process backends), clock, real-time set-up.

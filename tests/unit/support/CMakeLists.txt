@@ -1,0 +1,1 @@
+uvp_add_unit_test(test_alloc_guard test_alloc_guard.cpp)
