@@ -5,7 +5,7 @@
 set -euo pipefail
 
 packages=(
-  build-essential cmake ninja-build pkg-config git
+  build-essential cmake ninja-build pkg-config git file
   libeigen3-dev catch2
   libompl-dev libyaml-cpp-dev nlohmann-json3-dev libcairo2-dev liboctomap-dev libbenchmark-dev
   can-utils user-mode-linux iproute2 kmod
