@@ -25,9 +25,28 @@ inline constexpr std::size_t kBeamRingCapacity = 256;
 // --- View planning ---------------------------------------------------------------------------
 inline constexpr std::size_t kMaxViewpoints = 512;   // candidates kept after merging
 inline constexpr std::size_t kMaxStructures = 64;    // connected objects tracked
+// Largest region-growth radius of the surface normal estimate, in cells (bounds its work list).
+inline constexpr std::int32_t kMaxNormalDepthCells = 8;
+// Viewpoints remembered as reached, so that one the map cannot resolve is not chosen forever
+// (ring: the oldest is forgotten when full, and counted).
+inline constexpr std::size_t kMaxVisitedViewpoints = 128;
 
 // --- Motion planning -------------------------------------------------------------------------
 inline constexpr std::size_t kMaxTreeNodes = 8192;   // RRT* node pool
 inline constexpr std::size_t kMaxPathPoints = 256;   // waypoints of one planned path
 
+}  // namespace uvp::config
+
+// --- CAN bus (hal/, protocols/) ---------------------------------------------------------------
+namespace uvp::config {
+// Acceptance filters one CAN endpoint accepts (SocketCAN allows many more; we need ~10).
+inline constexpr std::size_t kCanMaxFilters = 32;
+// Frames queued per in-process endpoint before a sender is refused (about 1 s of all traffic).
+inline constexpr std::size_t kCanInProcessQueueDepth = 256;
+// Endpoints one in-process hub connects (firmware, nav, head, autopilot, topside, spare).
+inline constexpr std::size_t kCanInProcessMaxEndpoints = 8;
+// Frames the SocketCAN backend keeps for a later retry when the kernel says EAGAIN/ENOBUFS.
+inline constexpr std::size_t kCanTxRetryDepth = 32;
+// Datagrams one receive() call reads at most (error frames are consumed on the way).
+inline constexpr std::size_t kCanMaxReadsPerReceive = 8;
 }  // namespace uvp::config

@@ -1,0 +1,399 @@
+#include "firmware/core/view/viewpoints.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace uvp {
+
+namespace {
+constexpr std::int32_t kN8[8] = {-1, -1, -1, 0, 0, 1, 1, 1};
+constexpr std::int32_t kE8[8] = {-1, 0, 1, -1, 1, -1, 0, 1};
+constexpr std::int32_t kN4[4] = {-1, 1, 0, 0};
+constexpr std::int32_t kE4[4] = {0, 0, -1, 1};
+
+bool hasNeighbourLabelled4(const Grid& grid, const CellCoord& c, CellLabel label) {
+  for (int k = 0; k < 4; ++k) {
+    if (grid.label(CellCoord{c.north + kN4[k], c.east + kE4[k]}) == label) return true;
+  }
+  return false;
+}
+
+bool hasNeighbourLabelled8(const Grid& grid, const CellCoord& c, CellLabel label) {
+  for (int k = 0; k < 8; ++k) {
+    if (grid.label(CellCoord{c.north + kN8[k], c.east + kE8[k]}) == label) return true;
+  }
+  return false;
+}
+
+bool finiteParam(float v) { return std::isfinite(v); }
+
+std::int32_t clampIndex(std::int32_t v, std::int32_t hi) {
+  if (v < 0) return 0;
+  if (v > hi) return hi;
+  return v;
+}
+}  // namespace
+
+const char* kindName(ViewpointKind k) {
+  switch (k) {
+    case ViewpointKind::range: return "range";
+    case ViewpointKind::camera: return "camera";
+  }
+  return "invalid";
+}
+
+const char* describe(DiscardReason r) {
+  switch (r) {
+    case DiscardReason::no_normal: return "no surface normal";
+    case DiscardReason::outside_box: return "vehicle circle not inside the box";
+    case DiscardReason::centre_not_empty: return "centre cell is not known water";
+    case DiscardReason::collision: return "obstacle cell inside the vehicle circle";
+    case DiscardReason::no_line_of_sight: return "target hidden behind an obstacle";
+  }
+  return "invalid reason";
+}
+
+const char* describe(ViewParamsError e) {
+  switch (e) {
+    case ViewParamsError::ok: return "ok";
+    case ViewParamsError::standoff_not_positive: return "standoff distances must be finite and > 0";
+    case ViewParamsError::camera_standoff_out_of_range:
+      return "camera standoff must lie within the camera's min..max range";
+    case ViewParamsError::merge_radius_negative: return "merge radius must be finite and >= 0";
+    case ViewParamsError::merge_heading_out_of_range: return "merge heading must lie in [0, pi]";
+    case ViewParamsError::normal_depth_out_of_range:
+      return "normal depth must lie in 1..kMaxNormalDepthCells";
+    case ViewParamsError::vehicle_radius_not_positive: return "vehicle radius must be finite and > 0";
+    case ViewParamsError::min_area_negative: return "minimum structure area must be finite and >= 0";
+  }
+  return "invalid error code";
+}
+
+const char* describe(GenerateStatus s) {
+  switch (s) {
+    case GenerateStatus::ok: return "ok";
+    case GenerateStatus::not_configured: return "viewpoint generator not configured";
+    case GenerateStatus::grid_not_configured: return "grid not configured";
+    case GenerateStatus::map_mismatch: return "object map built from a grid of another geometry";
+    case GenerateStatus::map_stale: return "object map not refreshed at the grid's revision";
+    case GenerateStatus::capacity_reached:
+      return "more viewpoints than kMaxViewpoints: later candidates dropped";
+  }
+  return "invalid status";
+}
+
+ViewParamsError validate(const ViewParams& p) {
+  if (!finiteParam(p.range_standoff_m) || !finiteParam(p.camera_standoff_m) ||
+      p.range_standoff_m <= 0.0f || p.camera_standoff_m <= 0.0f) {
+    return ViewParamsError::standoff_not_positive;
+  }
+  if (!finiteParam(p.camera_min_range_m) || !finiteParam(p.camera_max_range_m) ||
+      p.camera_standoff_m < p.camera_min_range_m || p.camera_standoff_m > p.camera_max_range_m) {
+    return ViewParamsError::camera_standoff_out_of_range;
+  }
+  if (!finiteParam(p.merge_radius_m) || p.merge_radius_m < 0.0f) {
+    return ViewParamsError::merge_radius_negative;
+  }
+  if (!finiteParam(p.merge_max_heading_rad) || p.merge_max_heading_rad < 0.0f ||
+      p.merge_max_heading_rad > kPi) {
+    return ViewParamsError::merge_heading_out_of_range;
+  }
+  if (p.normal_depth_cells < 1 || p.normal_depth_cells > config::kMaxNormalDepthCells) {
+    return ViewParamsError::normal_depth_out_of_range;
+  }
+  if (!finiteParam(p.vehicle_radius_m) || p.vehicle_radius_m <= 0.0f) {
+    return ViewParamsError::vehicle_radius_not_positive;
+  }
+  if (!finiteParam(p.min_structure_area_m2) || p.min_structure_area_m2 < 0.0f) {
+    return ViewParamsError::min_area_negative;
+  }
+  return ViewParamsError::ok;
+}
+
+bool lineOfSightClear(const Grid& grid, const Vec2f& p_ne, const CellCoord& target) {
+  const GridGeometry& geo = grid.geometry();
+  if (!isFinite(p_ne) || !geo.contains(p_ne) || !geo.inBounds(target)) return false;
+  const float res = geo.resolution_m;
+  // Work in cell units: cell (n, e) spans [n, n+1) x [e, e+1).
+  const Vec2f start = (p_ne - geo.origin_ne) / res;
+  const Vec2f end(static_cast<float>(target.north) + 0.5f, static_cast<float>(target.east) + 0.5f);
+  const Vec2f d = end - start;
+  CellCoord c = geo.cellOf(p_ne);
+  const std::int32_t step_n = d.x() > 0.0f ? 1 : -1;
+  const std::int32_t step_e = d.y() > 0.0f ? 1 : -1;
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  // Parameter t in [0, 1] along the segment at which the next north / east cell edge is crossed.
+  const float delta_n = d.x() != 0.0f ? std::fabs(1.0f / d.x()) : kInf;
+  const float delta_e = d.y() != 0.0f ? std::fabs(1.0f / d.y()) : kInf;
+  const float frac_n = start.x() - std::floor(start.x());
+  const float frac_e = start.y() - std::floor(start.y());
+  float t_n = d.x() > 0.0f ? (1.0f - frac_n) * delta_n : (d.x() < 0.0f ? frac_n * delta_n : kInf);
+  float t_e = d.y() > 0.0f ? (1.0f - frac_e) * delta_e : (d.y() < 0.0f ? frac_e * delta_e : kInf);
+  // Bound: a segment inside the box crosses at most cells_north + cells_east cell edges.
+  const std::int32_t max_steps = geo.cells_north + geo.cells_east + 2;
+  for (std::int32_t step = 0; step <= max_steps; ++step) {
+    if (c == target) return true;
+    if (!geo.inBounds(c)) return false;
+    if (isObstacle(grid.cell(c).label)) return false;
+    if (t_n < t_e) {
+      c.north += step_n;
+      t_n += delta_n;
+    } else {
+      c.east += step_e;
+      t_e += delta_e;
+    }
+  }
+  return false;  // float noise kept us from landing on the target: treat as not visible
+}
+
+bool circleClearOfObstacles(const Grid& grid, const Vec2f& centre_ne, float radius_m) {
+  const GridGeometry& geo = grid.geometry();
+  if (!isFinite(centre_ne) || !std::isfinite(radius_m) || radius_m < 0.0f) return false;
+  const CellCoord lo = geo.cellOf(centre_ne - Vec2f(radius_m, radius_m));
+  const CellCoord hi = geo.cellOf(centre_ne + Vec2f(radius_m, radius_m));
+  const std::int32_t n0 = clampIndex(lo.north, geo.cells_north - 1);
+  const std::int32_t n1 = clampIndex(hi.north, geo.cells_north - 1);
+  const std::int32_t e0 = clampIndex(lo.east, geo.cells_east - 1);
+  const std::int32_t e1 = clampIndex(hi.east, geo.cells_east - 1);
+  const float res = geo.resolution_m;
+  const float r2 = radius_m * radius_m;
+  // Bound: the clipped bounding square of the circle.
+  for (std::int32_t n = n0; n <= n1; ++n) {
+    for (std::int32_t e = e0; e <= e1; ++e) {
+      const CellCoord c{n, e};
+      if (!isObstacle(grid.cell(c).label)) continue;
+      // Nearest point of the cell square to the centre.
+      const float cn0 = geo.origin_ne.x() + static_cast<float>(n) * res;
+      const float ce0 = geo.origin_ne.y() + static_cast<float>(e) * res;
+      const float qn = std::fmin(std::fmax(centre_ne.x(), cn0), cn0 + res);
+      const float qe = std::fmin(std::fmax(centre_ne.y(), ce0), ce0 + res);
+      const float dn = qn - centre_ne.x();
+      const float de = qe - centre_ne.y();
+      if (dn * dn + de * de < r2) return false;
+    }
+  }
+  return true;
+}
+
+float cameraHeadingToward(const Vec2f& from_ne, const Vec2f& to_ne, CameraSide side) {
+  return wrapPi(headingOf(to_ne - from_ne) - cameraAxisBearingRad(side));
+}
+
+ViewParamsError ViewpointGenerator::configure(const ViewParams& params) {
+  const ViewParamsError e = validate(params);
+  if (e == ViewParamsError::ok) {
+    params_ = params;
+    configured_ = true;
+  }
+  return e;
+}
+
+bool ViewpointGenerator::checkValidity(const Grid& grid, const Viewpoint& vp,
+                                       DiscardReason& reason) const {
+  const GridGeometry& geo = grid.geometry();
+  const float r = params_.vehicle_radius_m;
+  const Vec2f rel = vp.position_ne - geo.origin_ne;
+  const Vec2f size = geo.sizeM();
+  if (!isFinite(vp.position_ne) || rel.x() < r || rel.y() < r || rel.x() > size.x() - r ||
+      rel.y() > size.y() - r) {
+    reason = DiscardReason::outside_box;
+    return false;
+  }
+  if (grid.label(geo.cellOf(vp.position_ne)) != CellLabel::empty) {
+    reason = DiscardReason::centre_not_empty;
+    return false;
+  }
+  if (!circleClearOfObstacles(grid, vp.position_ne, r)) {
+    reason = DiscardReason::collision;
+    return false;
+  }
+  if (!lineOfSightClear(grid, vp.position_ne, vp.target)) {
+    reason = DiscardReason::no_line_of_sight;
+    return false;
+  }
+  return true;
+}
+
+void ViewpointGenerator::resetBuckets(Buckets& b, const GridGeometry& geo) const {
+  const std::int32_t radius_cells =
+      static_cast<std::int32_t>(std::ceil(params_.merge_radius_m / geo.resolution_m));
+  b.side_cells = radius_cells > 2 ? radius_cells : 2;
+  b.count_north = (geo.cells_north + b.side_cells - 1) / b.side_cells;
+  b.count_east = (geo.cells_east + b.side_cells - 1) / b.side_cells;
+  const std::size_t count = static_cast<std::size_t>(b.count_north * b.count_east);
+  for (std::size_t i = 0; i < count && i < kMaxBuckets; ++i) b.head[i] = -1;
+}
+
+std::size_t ViewpointGenerator::bucketOf(const Buckets& b, const GridGeometry& geo,
+                                         const Vec2f& p_ne) const {
+  // Clamping keeps points outside the box (discarded ones) in the edge buckets; clamping is
+  // monotone, so two points within the merge radius still land in adjacent buckets.
+  const CellCoord c = geo.cellOf(p_ne);
+  const std::int32_t bn = clampIndex(c.north / b.side_cells - (c.north < 0 ? 1 : 0), b.count_north - 1);
+  const std::int32_t be = clampIndex(c.east / b.side_cells - (c.east < 0 ? 1 : 0), b.count_east - 1);
+  return static_cast<std::size_t>(bn * b.count_east + be);
+}
+
+template <typename Set, typename Get>
+std::int32_t ViewpointGenerator::findMerge(const Buckets& b, const GridGeometry& geo,
+                                           const Set& set, Get get, const Viewpoint& vp) const {
+  const std::size_t home = bucketOf(b, geo, vp.position_ne);
+  const std::int32_t bn = static_cast<std::int32_t>(home) / b.count_east;
+  const std::int32_t be = static_cast<std::int32_t>(home) % b.count_east;
+  const float r2 = params_.merge_radius_m * params_.merge_radius_m;
+  for (std::int32_t dn = -1; dn <= 1; ++dn) {
+    for (std::int32_t de = -1; de <= 1; ++de) {
+      const std::int32_t n = bn + dn;
+      const std::int32_t e = be + de;
+      if (n < 0 || e < 0 || n >= b.count_north || e >= b.count_east) continue;
+      std::int16_t j = b.head[static_cast<std::size_t>(n * b.count_east + e)];
+      // Bound: a list holds distinct indices of `set`, at most set.size() of them.
+      for (std::size_t guard = 0; j >= 0 && guard < set.size(); ++guard) {
+        const Viewpoint& k = get(set[static_cast<std::size_t>(j)]);
+        if (k.kind == vp.kind && k.structure == vp.structure &&
+            (k.position_ne - vp.position_ne).squaredNorm() <= r2 &&
+            std::fabs(wrapPi(k.heading_rad - vp.heading_rad)) <= params_.merge_max_heading_rad) {
+          return j;
+        }
+        j = b.next[static_cast<std::size_t>(j)];
+      }
+    }
+  }
+  return -1;
+}
+
+void ViewpointGenerator::discard(const GridGeometry& geo, const Viewpoint& vp,
+                                 DiscardReason reason) {
+  ++stats_.discarded[static_cast<std::size_t>(reason)];
+  auto get = [](const DiscardedViewpoint& d) -> const Viewpoint& { return d.viewpoint; };
+  const std::int32_t j = findMerge(discarded_buckets_, geo, discarded_, get, vp);
+  if (j >= 0) {
+    Viewpoint& k = discarded_[static_cast<std::size_t>(j)].viewpoint;
+    if (k.merged_count < 0xFFFF) ++k.merged_count;
+    return;
+  }
+  const std::size_t index = discarded_.size();
+  if (!discarded_.push_back(DiscardedViewpoint{vp, reason})) {
+    ++stats_.discarded_dropped;
+    return;
+  }
+  const std::size_t b = bucketOf(discarded_buckets_, geo, vp.position_ne);
+  discarded_buckets_.next[index] = discarded_buckets_.head[b];
+  discarded_buckets_.head[b] = static_cast<std::int16_t>(index);
+}
+
+void ViewpointGenerator::consider(const Grid& grid, Viewpoint& vp, ViewpointSet& out) {
+  const GridGeometry& geo = grid.geometry();
+  const Vec2f target_c = geo.centreOf(vp.target);
+  const NormalResult nr = estimateSurfaceNormal(grid, vp.target, params_.normal_depth_cells);
+  if (nr.status != NormalStatus::ok) {
+    vp.position_ne = target_c;
+    vp.heading_rad = 0.0f;
+    discard(geo, vp, DiscardReason::no_normal);
+    return;
+  }
+  const float standoff =
+      vp.kind == ViewpointKind::range ? params_.range_standoff_m : params_.camera_standoff_m;
+  vp.normal_ne = nr.normal_ne;
+  vp.position_ne = target_c + standoff * nr.normal_ne;
+  vp.heading_rad = cameraHeadingToward(vp.position_ne, target_c, params_.camera_side);
+  DiscardReason reason = DiscardReason::no_normal;
+  if (!checkValidity(grid, vp, reason)) {
+    discard(geo, vp, reason);
+    return;
+  }
+  auto get = [](const Viewpoint& v) -> const Viewpoint& { return v; };
+  const std::int32_t j = findMerge(kept_buckets_, geo, out, get, vp);
+  if (j >= 0) {
+    Viewpoint& k = out[static_cast<std::size_t>(j)];
+    if (k.merged_count < 0xFFFF) ++k.merged_count;
+    ++stats_.merged;
+    return;
+  }
+  const std::size_t index = out.size();
+  if (!out.push_back(vp)) {
+    ++stats_.dropped_capacity;
+    capacity_reached_ = true;
+    return;
+  }
+  const std::size_t b = bucketOf(kept_buckets_, geo, vp.position_ne);
+  kept_buckets_.next[index] = kept_buckets_.head[b];
+  kept_buckets_.head[b] = static_cast<std::int16_t>(index);
+}
+
+GenerateStatus ViewpointGenerator::generate(const Grid& grid, const ObjectMap& objects,
+                                            ViewpointSet& out) {
+  out.clear();
+  discarded_.clear();
+  stats_ = GenerateStats{};
+  capacity_reached_ = false;
+  if (!configured_) return GenerateStatus::not_configured;
+  if (!grid.configured()) return GenerateStatus::grid_not_configured;
+  const GridGeometry& geo = grid.geometry();
+  const GridGeometry& ogeo = objects.geometry();
+  if (ogeo.cells_north != geo.cells_north || ogeo.cells_east != geo.cells_east ||
+      ogeo.resolution_m != geo.resolution_m || ogeo.origin_ne != geo.origin_ne) {
+    return GenerateStatus::map_mismatch;
+  }
+  if (objects.gridRevision() != grid.revision()) return GenerateStatus::map_stale;
+  resetBuckets(kept_buckets_, geo);
+  resetBuckets(discarded_buckets_, geo);
+
+  auto usable = [&](std::uint16_t id) {
+    const Structure* s = objects.find(id);
+    return s != nullptr && !s->ignored && s->area_m2 >= params_.min_structure_area_m2;
+  };
+
+  const std::int32_t cells = geo.cellCount();
+  // Bound: one pass over the box; per cell a bounded amount of work (see the header).
+  for (std::int32_t i = 0; i < cells; ++i) {
+    const CellLabel label = grid.cell(i).label;
+    if (label != CellLabel::occplane && label != CellLabel::occupied) continue;
+    const CellCoord c = geo.coordOf(i);
+    Viewpoint vp;
+    vp.target = c;
+    if (label == CellLabel::occplane) {
+      // Range: an occplane cell beside an obstacle cell; it serves that obstacle's structure.
+      bool beside_obstacle = false;
+      bool found = false;
+      for (int k = 0; k < 8 && !found; ++k) {
+        const CellCoord nb{c.north + kN8[k], c.east + kE8[k]};
+        if (!isObstacle(grid.label(nb))) continue;
+        beside_obstacle = true;
+        const std::uint16_t id = objects.structureOf(nb);
+        if (usable(id)) {
+          found = true;
+          vp.anchor = nb;
+          vp.structure = id;
+        }
+      }
+      if (!beside_obstacle) continue;
+      ++stats_.range_candidates;
+      if (!found) {
+        ++stats_.skipped_no_structure;
+        continue;
+      }
+      vp.kind = ViewpointKind::range;
+    } else {
+      // Camera: a surface cell (4-neighbour empty) at the edge of the camera's coverage, or any
+      // surface cell of a structure the camera has not seen yet.
+      if (!hasNeighbourLabelled4(grid, c, CellLabel::empty)) continue;
+      const std::uint16_t id = objects.structureOf(c);
+      const Structure* s = objects.find(id);
+      const bool untouched = s == nullptr || !s->hasViewedCells();
+      if (!untouched && !hasNeighbourLabelled8(grid, c, CellLabel::viewed)) continue;
+      ++stats_.camera_candidates;
+      if (!usable(id)) {
+        ++stats_.skipped_no_structure;
+        continue;
+      }
+      vp.kind = ViewpointKind::camera;
+      vp.anchor = c;
+      vp.structure = id;
+    }
+    consider(grid, vp, out);
+  }
+  return capacity_reached_ ? GenerateStatus::capacity_reached : GenerateStatus::ok;
+}
+
+}  // namespace uvp
