@@ -1,0 +1,5 @@
+#include "host/sim/autonomy.hpp"
+
+namespace uvp::sim {
+Autonomy::~Autonomy() = default;
+}  // namespace uvp::sim
