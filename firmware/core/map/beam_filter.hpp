@@ -1,0 +1,96 @@
+// Beam filter and projection: decides which sonar beams may enter the map and where they fall on
+// the mission depth plane.
+//
+// A beam is rejected (and counted by reason) when any value is non-finite, when it was taken
+// shallower than the surface threshold or too far from the mission depth, when roll or pitch are
+// beyond their limits, or when its detected range lies within a margin of the sonar's minimum or
+// maximum range (returns there are dominated by ringing and by the range gate: the paper drops
+// them). A beam without a detection is accepted: it says "free up to maximum range".
+//
+// Projection: the head scans in the vehicle's body x-y plane. The beam direction
+// (cos bearing, sin bearing, 0) is rotated by roll, pitch and yaw into NED and its horizontal
+// part is kept, so a point at slant range r lands at r * |horizontal part| from the vehicle on
+// the mission plane (the vertical offset is dropped: the map is one plane). The sonar is taken
+// at the vehicle origin (its lever arm on a Sparus II is ~0.5 m forward; add it to the nav pose
+// upstream if it matters).
+//
+// Not thread-safe (one core thread). No allocation. Every function is O(1).
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "firmware/core/common/geometry.hpp"
+#include "firmware/core/common/sensors.hpp"
+
+namespace uvp {
+
+struct BeamFilterParams {
+  float min_range_margin_m = 0.25f;  // reject detections closer than min_range + this
+  float max_range_margin_m = 0.5f;   // reject detections farther than max_range - this
+  float surface_depth_m = 0.5f;      // reject pings taken shallower than this (surface echoes)
+  float depth_tolerance_m = 1.0f;    // reject pings farther than this from the mission depth
+  float max_roll_rad = degToRad(10.0f);
+  float max_pitch_rad = degToRad(10.0f);
+};
+
+// Verdict on one beam. Values are stable (they index the counters).
+enum class BeamVerdict : std::uint8_t {
+  accepted = 0,
+  non_finite,       // a pose, bearing or (detected) range value is NaN or infinite
+  near_min_range,   // detection within min_range_margin_m of the minimum range (or below it)
+  near_max_range,   // detection within max_range_margin_m of the maximum range (or beyond it)
+  too_shallow,      // depth < surface_depth_m
+  off_depth,        // |depth - mission depth| > depth_tolerance_m
+  roll_exceeded,    // |roll| > max_roll_rad
+  pitch_exceeded,   // |pitch| > max_pitch_rad
+};
+inline constexpr std::size_t kBeamVerdictCount = 8;
+const char* describe(BeamVerdict v);
+
+enum class BeamFilterConfigError : std::uint8_t {
+  ok = 0,
+  sonar_range_invalid,  // min_range >= 0, max_range > min_range, both finite
+  margin_invalid,       // margins finite, >= 0, and leave a non-empty range window
+  depth_invalid,        // surface threshold, mission depth and tolerance finite, >= 0 / > 0
+  attitude_limit_invalid,  // roll/pitch limits finite, in (0, pi/2)
+};
+const char* describe(BeamFilterConfigError e);
+
+// An accepted beam on the mission plane, (north, east) metres.
+struct ProjectedBeam {
+  Vec2f origin_ne{0.0f, 0.0f};  // sonar position
+  Vec2f hit_ne{0.0f, 0.0f};     // detected point (valid when detected)
+  Vec2f reach_ne{0.0f, 0.0f};   // the point at maximum range along the beam
+  float hit_fraction = 1.0f;    // range / max_range: where the hit lies on origin -> reach
+  bool detected = false;
+};
+
+class BeamFilter {
+ public:
+  // Checks and adopts the parameters. On error the filter keeps its previous parameters.
+  BeamFilterConfigError configure(const SonarParams& sonar, const BeamFilterParams& params,
+                                  float mission_depth_m);
+
+  // Classifies one beam, counts the verdict, and for an accepted beam fills `out`.
+  // `out` is untouched on rejection. O(1): a handful of trigonometric functions.
+  BeamVerdict apply(const Beam& beam, ProjectedBeam& out);
+
+  // Classification only (no counting, no projection).
+  BeamVerdict classify(const Beam& beam) const;
+
+  std::uint32_t count(BeamVerdict v) const { return counts_[static_cast<std::size_t>(v)]; }
+  std::uint32_t rejectedCount() const;
+  void resetCounters() { counts_.fill(0); }
+
+  const BeamFilterParams& params() const { return params_; }
+  const SonarParams& sonar() const { return sonar_; }
+
+ private:
+  SonarParams sonar_{};
+  BeamFilterParams params_{};
+  float mission_depth_m_ = 1.5f;
+  std::array<std::uint32_t, kBeamVerdictCount> counts_{};  // saturating
+};
+
+}  // namespace uvp

@@ -1,0 +1,303 @@
+// MAP-06..MAP-09, MAP-11, MAP-12: counters, labels, occlusion, neighbour re-labelling,
+// saturation, full capacity, no allocation.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+#include <string>
+
+#include "firmware/core/map/occupancy_mapper.hpp"
+#include "tests/support/alloc_guard.hpp"
+#include "tests/unit/map/map_test_helpers.hpp"
+
+using namespace uvp;
+using uvp::test::defaultMapperParams;
+using uvp::test::levelBeam;
+using uvp::test::squareGeometry;
+
+namespace {
+Grid g_grid;  // static storage, as on the vehicle
+OccupancyMapper g_mapper;
+
+// 20 m x 20 m box at 0.5 m: 40 x 40 cells; the vehicle sits at the centre of cell (10, 10).
+constexpr float kVn = 5.25f, kVe = 5.25f;
+constexpr float kNorth = 0.0f;
+
+OccupancyMapper& freshMapper(float size_m = 20.0f) {
+  REQUIRE(g_grid.configure(squareGeometry(size_m)) == GridConfigError::ok);
+  REQUIRE(g_mapper.configure(defaultMapperParams(), g_grid) == MapperConfigError::ok);
+  return g_mapper;
+}
+
+void integrate(OccupancyMapper& m, const Beam& b) {
+  const IntegrateResult r = m.integrateBeam(b);
+  REQUIRE(r.status == IntegrateStatus::integrated);
+}
+
+// Beam north from column `east_cell` (centre), detecting at the centre of row `hit_row`.
+Beam northHit(std::int32_t east_cell, std::int32_t hit_row) {
+  const float e = 0.5f * static_cast<float>(east_cell) + 0.25f;
+  return levelBeam(kVn, e, kNorth, true, 0.5f * static_cast<float>(hit_row) + 0.25f - kVn);
+}
+Beam northMiss(std::int32_t east_cell) {
+  return levelBeam(kVn, 0.5f * static_cast<float>(east_cell) + 0.25f, kNorth, false, 0.0f);
+}
+
+CellLabel at(std::int32_t n, std::int32_t e) { return g_grid.label(CellCoord{n, e}); }
+
+// Invariant: every label equals what the rules give now (so no neighbour update was missed).
+std::int32_t inconsistentLabels(const OccupancyMapper& m) {
+  std::int32_t bad = 0;
+  const GridGeometry& geo = g_grid.geometry();
+  for (std::int32_t i = 0; i < geo.cellCount(); ++i) {
+    const CellCoord c = geo.coordOf(i);
+    if (m.computeLabel(c) != g_grid.cell(c).label) ++bad;
+  }
+  return bad;
+}
+}  // namespace
+
+TEST_CASE("MAP-06 a detection: empty before it, occupied at it", "[map][labels][MAP-06]") {
+  OccupancyMapper& m = freshMapper();
+  integrate(m, northHit(10, 16));
+  for (std::int32_t n = 10; n < 16; ++n) {
+    CHECK(at(n, 10) == CellLabel::empty);
+    CHECK(g_grid.cell(CellCoord{n, 10}).empty_count == 1);
+  }
+  CHECK(at(16, 10) == CellLabel::occupied);
+  CHECK(g_grid.cell(CellCoord{16, 10}).occupied_count == 1);
+  CHECK(g_grid.cell(CellCoord{16, 10}).empty_count == 0);
+  CHECK(at(9, 10) == CellLabel::unseen);   // behind the sonar
+  CHECK(at(12, 11) == CellLabel::unseen);  // beside the beam
+  CHECK(m.counters().occupied_updates == 1);
+  CHECK(m.counters().empty_updates == 6);
+}
+
+TEST_CASE("MAP-06 a no-detection beam makes every cell to maximum range empty",
+          "[map][labels][MAP-06]") {
+  OccupancyMapper& m = freshMapper(40.0f);  // 80 x 80 cells: max range (20 m) ends inside
+  integrate(m, northMiss(10));
+  for (std::int32_t n = 10; n <= 50; ++n) CHECK(at(n, 10) == CellLabel::empty);  // 5.25 + 20 m
+  CHECK(at(51, 10) == CellLabel::unseen);
+  CHECK(m.counters().occupied_updates == 0);
+}
+
+TEST_CASE("MAP-06 outlier rejection: one hit among twenty passes stays empty at tau 0.1",
+          "[map][labels][MAP-06]") {
+  OccupancyMapper& m = freshMapper();
+  for (int i = 0; i < 20; ++i) integrate(m, northMiss(10));
+  integrate(m, northHit(10, 16));
+  CHECK(at(16, 10) == CellLabel::empty);  // tau = 1/21
+  integrate(m, northHit(10, 16));
+  CHECK(at(16, 10) == CellLabel::empty);  // tau = 2/22 = 0.0909
+  integrate(m, northHit(10, 16));
+  CHECK(at(16, 10) == CellLabel::occupied);  // tau = 3/23 = 0.13 > 0.1
+  // A detection never leaves its shadow occluded where cells are already known.
+  CHECK(at(17, 10) == CellLabel::empty);
+}
+
+TEST_CASE("MAP-07 occlusion behind a detection, up to maximum range", "[map][labels][MAP-07]") {
+  OccupancyMapper& m = freshMapper(40.0f);
+  integrate(m, northHit(10, 16));
+  for (std::int32_t n = 17; n <= 50; ++n) {
+    CHECK(at(n, 10) == CellLabel::occluded);
+    CHECK((g_grid.cell(CellCoord{n, 10}).flags & kCellOccluded) != 0);
+  }
+  CHECK(at(51, 10) == CellLabel::unseen);  // beyond maximum range
+  CHECK(m.counters().occluded_marks == 34);
+}
+
+TEST_CASE("MAP-07 an occluded cell touching an empty cell is occplane", "[map][labels][MAP-07]") {
+  OccupancyMapper& m = freshMapper();
+  integrate(m, northMiss(11));      // column 11 empty
+  integrate(m, northHit(10, 16));   // column 10 occluded behind row 16
+  for (std::int32_t n = 17; n < 40; ++n) CHECK(at(n, 10) == CellLabel::occplane);
+  CHECK(inconsistentLabels(m) == 0);
+}
+
+TEST_CASE("MAP-08 turning to or from empty re-labels the neighbours", "[map][labels][MAP-08]") {
+  OccupancyMapper& m = freshMapper();
+  integrate(m, northHit(10, 16));
+  REQUIRE(at(20, 10) == CellLabel::occluded);
+  // (20, 11) turns unseen -> empty: its occluded neighbour (20, 10) becomes occplane.
+  const std::uint64_t before = m.counters().neighbour_relabels;
+  integrate(m, northMiss(11));
+  CHECK(at(20, 10) == CellLabel::occplane);
+  CHECK(m.counters().neighbour_relabels > before);
+  // (20, 11) turns empty -> occupied: (20, 10) has no empty neighbour left, back to occluded.
+  integrate(m, northHit(11, 20));
+  REQUIRE(at(20, 11) == CellLabel::occupied);
+  CHECK(at(20, 10) == CellLabel::occluded);
+  CHECK(at(19, 10) == CellLabel::occplane);  // still touches empty (19, 11)
+  CHECK(inconsistentLabels(m) == 0);
+}
+
+TEST_CASE("MAP-06 MAP-07 MAP-10 every label transition", "[map][labels][MAP-06][MAP-07][MAP-10]") {
+  OccupancyMapper& m = freshMapper();
+  CameraParams cam;  // right side; facing west puts the optical axis north
+  const Pose2 facing_west{Vec2f(kVn, kVe), -0.5f * kPi};
+  const CellCoord target{16, 10};
+
+  integrate(m, northHit(10, 16));
+  CHECK(at(12, 10) == CellLabel::empty);     // unseen -> empty
+  CHECK(at(16, 10) == CellLabel::occupied);  // unseen -> occupied
+  CHECK(at(20, 10) == CellLabel::occluded);  // unseen -> occluded
+  integrate(m, northMiss(11));
+  CHECK(at(20, 10) == CellLabel::occplane);  // occluded -> occplane
+  integrate(m, northHit(11, 20));
+  CHECK(at(20, 10) == CellLabel::occluded);  // occplane -> occluded
+  integrate(m, northHit(11, 20));
+  integrate(m, northMiss(9));
+  CHECK(at(20, 10) == CellLabel::occplane);  // occluded -> occplane again via (20, 9)
+  // occupied -> empty: passes through the detected cell.
+  for (int i = 0; i < 8; ++i) integrate(m, northMiss(10));
+  CHECK(at(16, 10) == CellLabel::occupied);  // tau = 1/9
+  CHECK(at(20, 10) == CellLabel::empty);     // occplane -> empty
+  integrate(m, northMiss(10));
+  CHECK(at(16, 10) == CellLabel::empty);  // occupied -> empty: tau = 1/10 is not > 0.1
+  integrate(m, northHit(10, 16));
+  integrate(m, northHit(10, 16));
+  CHECK(at(16, 10) == CellLabel::occupied);  // empty -> occupied (3 / 12)
+  const CameraResult cr = m.markCameraFootprint(facing_west, cam);
+  REQUIRE(cr.status == CameraStatus::ok);
+  CHECK(at(16, 10) == CellLabel::viewed);  // occupied -> viewed
+  for (int i = 0; i < 17; ++i) integrate(m, northMiss(10));
+  CHECK(at(16, 10) == CellLabel::viewed);  // 3 / 29
+  integrate(m, northMiss(10));
+  CHECK(at(16, 10) == CellLabel::empty);  // viewed -> empty (3 / 30 = tau threshold)
+  integrate(m, northHit(10, 16));
+  CHECK(at(16, 10) == CellLabel::viewed);  // empty -> viewed: the camera flag is kept
+  CHECK((g_grid.cell(target).flags & kCellCameraSeen) != 0);
+  CHECK(inconsistentLabels(m) == 0);
+}
+
+TEST_CASE("MAP-08 labels stay consistent under random beams", "[map][labels][MAP-08]") {
+  OccupancyMapper& m = freshMapper();
+  std::mt19937 rng(4242);
+  std::uniform_real_distribution<float> pos(-2.0f, 22.0f), ang(-kPi, kPi), rng_m(0.8f, 19.0f);
+  std::bernoulli_distribution det(0.7);
+  for (int i = 0; i < 3000; ++i) {
+    const IntegrateResult r =
+        m.integrateBeam(levelBeam(pos(rng), pos(rng), ang(rng), det(rng), rng_m(rng)));
+    REQUIRE(r.status == IntegrateStatus::integrated);
+  }
+  CHECK(inconsistentLabels(m) == 0);
+  std::int32_t per_label[kCellLabelCount] = {};
+  for (std::int32_t i = 0; i < g_grid.geometry().cellCount(); ++i) {
+    ++per_label[static_cast<int>(g_grid.cell(i).label)];
+  }
+  CHECK(per_label[static_cast<int>(CellLabel::empty)] > 100);
+  CHECK(per_label[static_cast<int>(CellLabel::occupied)] > 10);
+}
+
+TEST_CASE("MAP-09 counters saturate instead of wrapping", "[map][labels][MAP-09]") {
+  OccupancyMapper& m = freshMapper();
+  Cell& pass = g_grid.cell(CellCoord{12, 10});
+  Cell& hit = g_grid.cell(CellCoord{16, 10});
+  pass.empty_count = OccupancyMapper::kCounterMax - 1;
+  hit.occupied_count = OccupancyMapper::kCounterMax - 1;
+  hit.empty_count = 1000;
+  integrate(m, northHit(10, 16));
+  integrate(m, northHit(10, 16));
+  integrate(m, northHit(10, 16));
+  CHECK(pass.empty_count == OccupancyMapper::kCounterMax);
+  CHECK(hit.occupied_count == OccupancyMapper::kCounterMax);
+  CHECK(hit.empty_count == 1000);
+  CHECK(m.counters().saturated_updates == 4);  // 2 empty + 2 occupied increments lost
+  CHECK(at(12, 10) == CellLabel::empty);
+  CHECK(at(16, 10) == CellLabel::occupied);
+  CHECK(m.counters().occupied_updates == 3);
+}
+
+TEST_CASE("MAP-11 bad parameters are refused with a reason", "[map][config][MAP-11]") {
+  static Grid unconfigured;
+  OccupancyMapper m;
+  CHECK(m.configure(defaultMapperParams(), unconfigured) == MapperConfigError::grid_not_configured);
+  REQUIRE(g_grid.configure(squareGeometry(20.0f)) == GridConfigError::ok);
+  MapperParams p = defaultMapperParams();
+  p.tau_threshold = 1.0f;
+  CHECK(m.configure(p, g_grid) == MapperConfigError::tau_invalid);
+  p.tau_threshold = std::nanf("");
+  CHECK(m.configure(p, g_grid) == MapperConfigError::tau_invalid);
+  p = defaultMapperParams();
+  p.sonar.max_range_m = -1.0f;
+  CHECK(m.configure(p, g_grid) == MapperConfigError::sonar_invalid);
+  p = defaultMapperParams();
+  p.sonar.beam_width_rad = 0.0f;
+  CHECK(m.configure(p, g_grid) == MapperConfigError::sonar_invalid);
+  p = defaultMapperParams();
+  p.filter.max_roll_rad = -0.1f;
+  CHECK(m.configure(p, g_grid) == MapperConfigError::filter_invalid);
+  CHECK_FALSE(m.configured());
+  CHECK(m.integrateBeam(northMiss(3)).status == IntegrateStatus::not_configured);
+  CHECK(m.markCameraFootprint(Pose2{}, CameraParams{}).status == CameraStatus::not_configured);
+  CHECK(std::string(describe(MapperConfigError::tau_invalid)).find("tau") != std::string::npos);
+}
+
+TEST_CASE("MAP-02 MAP-11 rejected and refused beams leave the map unchanged",
+          "[map][config][MAP-02][MAP-11]") {
+  OccupancyMapper& m = freshMapper();
+  const std::uint32_t rev = g_grid.revision();
+  Beam b = northHit(10, 16);
+  b.pose.roll_rad = 0.5f;
+  CHECK(m.integrateBeam(b).verdict == BeamVerdict::roll_exceeded);
+  b = northHit(10, 16);
+  b.pose.north_m = 1e12f;  // finite, but absurd: the traversal refuses it
+  CHECK(m.integrateBeam(b).status == IntegrateStatus::trace_refused);
+  b = levelBeam(-100.0f, -100.0f, 0.0f, true, 10.0f);  // wholly outside the box
+  CHECK(m.integrateBeam(b).status == IntegrateStatus::integrated);
+  CHECK(g_grid.revision() == rev);
+  CHECK(m.counters().beams_rejected == 1);
+  CHECK(m.counters().beams_trace_refused == 1);
+  CHECK(m.counters().beams_outside_box == 1);
+  CHECK(m.filter().count(BeamVerdict::roll_exceeded) == 1);
+}
+
+TEST_CASE("MAP-11 MAP-12 full capacity: a 400 x 400 grid, beams from corners and outside, "
+          "no allocation",
+          "[map][capacity][MAP-11][MAP-12]") {
+  GridGeometry geo;
+  REQUIRE(GridGeometry::make(Vec2f(-100, -100), Vec2f(200, 200), 0.5f, geo) == GridConfigError::ok);
+  REQUIRE(geo.cellCount() == config::kMaxGridCells);
+  REQUIRE(g_grid.configure(geo) == GridConfigError::ok);
+  OccupancyMapper& m = g_mapper;
+  REQUIRE(m.configure(defaultMapperParams(), g_grid) == MapperConfigError::ok);
+  // Vehicle positions: the four corners, edge midpoints, the centre, and just outside the box.
+  const float p[] = {-100.0f, -99.9f, 0.0f, 99.9f, 100.0f, 105.0f};
+  std::uint32_t beams = 0;
+  UVP_REQUIRE_NO_ALLOCATIONS({
+    for (float n : p) {
+      for (float e : p) {
+        for (int k = 0; k < 200; ++k) {
+          const float heading = -kPi + kTwoPi * static_cast<float>(k) / 200.0f;
+          const bool detect = (k % 3) != 0;
+          const IntegrateResult r = m.integrateBeam(levelBeam(n, e, heading, detect, 12.0f));
+          if (r.status != IntegrateStatus::integrated) FAIL("beam not integrated");
+          ++beams;
+        }
+      }
+    }
+  });
+  CHECK(beams == 7200);
+  CHECK(m.counters().beams_outside_box > 0);
+  CHECK(inconsistentLabels(m) == 0);
+  // Corner cells were reached, and nothing beyond the box was touched (the grid has none).
+  CHECK(g_grid.label(CellCoord{0, 0}) != CellLabel::unseen);
+  CHECK(g_grid.label(CellCoord{399, 399}) != CellLabel::unseen);
+  CHECK(g_grid.label(CellCoord{0, 399}) != CellLabel::unseen);
+}
+
+TEST_CASE("MAP-12 steady-state beam integration does not allocate", "[map][alloc][MAP-12]") {
+  OccupancyMapper& m = freshMapper();
+  std::mt19937 rng(99);
+  std::uniform_real_distribution<float> pos(1.0f, 19.0f), ang(-kPi, kPi), rm(0.8f, 19.0f);
+  Beam beams[512];
+  for (Beam& b : beams) b = levelBeam(pos(rng), pos(rng), ang(rng), (rng() & 3u) != 0, rm(rng));
+  const Pose2 pose{Vec2f(10.0f, 10.0f), 0.3f};
+  UVP_REQUIRE_NO_ALLOCATIONS({
+    for (const Beam& b : beams) (void)m.integrateBeam(b);
+    for (int i = 0; i < 20; ++i) (void)m.markCameraFootprint(pose, CameraParams{});
+  });
+  CHECK(m.counters().beams_integrated == 512);
+  CHECK(m.counters().camera_frames == 20);
+}
