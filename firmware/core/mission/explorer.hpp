@@ -13,6 +13,15 @@
 #include "firmware/core/common/geometry.hpp"
 #include "firmware/core/common/grid.hpp"
 #include "firmware/core/common/sensors.hpp"
+#include "firmware/core/control/los_controller.hpp"
+#include "firmware/core/map/occupancy_mapper.hpp"
+#include "firmware/core/plan/path.hpp"
+#include "firmware/core/plan/risk_map.hpp"
+#include "firmware/core/plan/rrt_star.hpp"
+#include "firmware/core/view/next_best_view.hpp"
+#include "firmware/core/view/object_map.hpp"
+#include "firmware/core/view/sonar_sector.hpp"
+#include "firmware/core/view/viewpoints.hpp"
 
 namespace uvp {
 
@@ -77,6 +86,119 @@ class MissionCore {
                     ExplorerOutput& out) = 0;
   // The labelled map (for snapshots, telemetry and figures).
   virtual const Grid& grid() const = 0;
+};
+
+// Tuning of the method; every unit's own parameters plus the schedule that ties them together.
+// Defaults are the ones the simulated missions were run with (see sdd.md).
+struct ExplorerTuning {
+  MapperParams mapper{};    // sonar, depth and camera fields are overwritten from the MissionSpec
+  ViewParams view{};        // camera side, vehicle radius overwritten from the MissionSpec
+  NbvParams nbv{};
+  RiskParams risk{};        // vehicle radius overwritten from the MissionSpec
+  RrtParams rrt{};
+  LosParams los{};          // speed limit overwritten from the MissionSpec
+  SectorParams sector{};    // range and sector width overwritten from the MissionSpec
+  TimeUs view_period_us = 1000000;       // objects, risk, viewpoints, next-best view: 1 Hz
+  std::uint32_t min_plan_iterations = 300;  // RRT* iterations before the first path is flown
+  TimeUs max_plan_time_us = 20000000;    // no path by then: the viewpoint is unreachable
+  float replan_target_shift_m = 1.0f;    // a kept viewpoint that crept farther is re-planned to
+  float initial_scan_turn_rad = kTwoPi;  // turn in place at start so the sonar sees all round
+  float camera_depth_tolerance_m = 0.5f; // camera footprints count only near mission depth
+};
+
+// Counters of the explorer's own decisions (the units keep theirs).
+struct ExplorerCounters {
+  std::uint64_t steps = 0;
+  std::uint64_t view_cycles = 0;
+  std::uint64_t beams_added = 0;
+  std::uint64_t camera_frames = 0;
+  std::uint64_t targets_chosen = 0;
+  std::uint64_t targets_reached = 0;
+  std::uint64_t targets_unreachable = 0;  // planning or following failed
+  std::uint64_t paths_flown = 0;
+  std::uint64_t paths_invalidated = 0;    // the followed path became invalid on a new map
+  std::uint64_t start_escapes = 0;        // planned from a nearby valid point (start invalid)
+  std::uint64_t planner_errors = 0;
+};
+
+// The real MissionCore. About 3.5 MB of state: place it in static storage.
+class Explorer final : public MissionCore {
+ public:
+  // Tuning applies at the next configure().
+  void setTuning(const ExplorerTuning& tuning) { tuning_ = tuning; }
+  const ExplorerTuning& tuning() const { return tuning_; }
+
+  ExplorerError configure(const MissionSpec& spec, GridConfigError& grid_error) override;
+  void addBeam(const Beam& beam) override;
+  void step(TimeUs now_us, const NavState& nav, std::uint32_t planner_iterations,
+            ExplorerOutput& out) override;
+  const Grid& grid() const override { return grid_; }
+
+  // Read-only views for telemetry, snapshots and figures.
+  const ViewpointSet& viewpoints() const { return viewpoints_; }
+  const DiscardedSet& discardedViewpoints() const { return generator_.discarded(); }
+  const ObjectMap& objects() const { return objects_; }
+  const GenerateStats& viewpointStats() const { return generator_.stats(); }
+  const RiskMap& riskMap() const { return risk_; }
+  const Path& flownPath() const { return flown_path_; }  // the path LOS follows (may be empty)
+  const OccupancyMapper& mapper() const { return mapper_; }
+  const ExplorerCounters& counters() const { return counters_; }
+  ExplorerPhase phase() const { return phase_; }
+  RrtStatus lastPlannerError() const { return last_planner_error_; }
+  const MissionSpec& spec() const { return spec_; }
+
+ private:
+  enum class Motion : std::uint8_t { hold, initial_scan, planning, following, dwelling };
+
+  void viewCycle(TimeUs now_us, const Pose2& pose);
+  void chooseTarget(TimeUs now_us, const Pose2& pose);
+  void startPlanning(TimeUs now_us, const Pose2& pose);
+  void planSlice(TimeUs now_us, const Pose2& pose, std::uint32_t planner_iterations);
+  bool findValidStart(const Vec2f& near_ne, Vec2f& start_ne) const;
+  void abandonTarget(TimeUs now_us);
+  void updateMotion(TimeUs now_us, const Pose2& pose, std::uint32_t planner_iterations,
+                    float dt_s, ExplorerOutput& out);
+  bool flownPathStillValid(const Pose2& pose) const;
+  void fillStatus(ExplorerOutput& out) const;
+
+  ExplorerTuning tuning_{};
+  MissionSpec spec_{};
+  bool configured_ = false;
+  ExplorerPhase phase_ = ExplorerPhase::idle;
+  Motion motion_ = Motion::hold;
+
+  Grid grid_{};
+  OccupancyMapper mapper_{};
+  ObjectMap objects_{};
+  ViewpointGenerator generator_{};
+  ViewpointSet viewpoints_{};
+  NextBestView nbv_{};
+  RiskMap risk_{};
+  RrtStar planner_{};
+  LosController los_{};
+  Path flown_path_{};
+
+  bool has_target_ = false;
+  Viewpoint target_{};
+  bool target_is_search_ = false;   // heading for the box centre, nothing found yet
+  bool replanning_ = false;         // following the old path while planning to a new target
+  bool search_done_ = false;
+  TimeUs plan_started_us_ = 0;
+  std::uint64_t plan_iterations_ = 0;
+  TimeUs last_step_us_ = 0;
+  bool have_last_step_ = false;
+  TimeUs next_view_cycle_us_ = 0;
+  TimeUs next_camera_frame_us_ = 0;
+  TimeUs dwell_until_us_ = 0;
+  float scan_turned_rad_ = 0.0f;
+  float scan_last_yaw_rad_ = 0.0f;
+  float hold_heading_rad_ = 0.0f;
+  std::uint16_t structures_total_ = 0;
+  std::uint16_t structures_done_ = 0;
+  std::uint32_t seed_ = 1;
+  float sector_centre_rad_ = 0.0f;
+  RrtStatus last_planner_error_ = RrtStatus::ok;
+  ExplorerCounters counters_{};
 };
 
 }  // namespace uvp

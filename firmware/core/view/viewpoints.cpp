@@ -393,6 +393,34 @@ GenerateStatus ViewpointGenerator::generate(const Grid& grid, const ObjectMap& o
     }
     consider(grid, vp, out);
   }
+
+  // Fallback: a structure that still has unviewed surface cells but no valid camera viewpoint
+  // on its camera frontier (the frontier is stuck, e.g. in a concave corner or behind noise)
+  // gets camera candidates from all its occupied surface cells, as an unseen structure does.
+  // Without it the mission would end with that part never seen (sdd.md, VIEW-22).
+  std::array<bool, config::kMaxStructures> has_camera{};
+  for (const Viewpoint& v : out) {
+    if (v.kind == ViewpointKind::camera && v.structure < has_camera.size()) has_camera[v.structure] = true;
+  }
+  const std::size_t frontier_count = out.size();
+  for (std::int32_t i = 0; i < cells; ++i) {
+    if (grid.cell(i).label != CellLabel::occupied) continue;
+    const CellCoord c = geo.coordOf(i);
+    const std::uint16_t id = objects.structureOf(c);
+    if (id >= has_camera.size() || has_camera[id] || !usable(id)) continue;
+    const Structure* s = objects.find(id);
+    if (s == nullptr || !s->hasViewedCells()) continue;  // untouched: already all cells above
+    if (!hasNeighbourLabelled4(grid, c, CellLabel::empty)) continue;
+    if (hasNeighbourLabelled8(grid, c, CellLabel::viewed)) continue;  // tried in the first pass
+    ++stats_.camera_fallback_candidates;
+    Viewpoint vp;
+    vp.target = c;
+    vp.kind = ViewpointKind::camera;
+    vp.anchor = c;
+    vp.structure = id;
+    consider(grid, vp, out);
+  }
+  stats_.camera_fallback_kept = static_cast<std::uint32_t>(out.size() - frontier_count);
   return capacity_reached_ ? GenerateStatus::capacity_reached : GenerateStatus::ok;
 }
 

@@ -4,7 +4,9 @@
 //   - range viewpoints, from occplane cells next to an obstacle cell: standing there, the sonar
 //     looks into the occluded frontier beside a known surface;
 //   - camera viewpoints, from occupied cells next to viewed cells (the edge of what the camera has
-//     covered), or from every surface cell of a structure the camera has not seen at all.
+//     covered), or from every surface cell of a structure the camera has not seen at all; and,
+//     for a structure whose frontier yields no valid camera viewpoint although it still has
+//     unviewed surface cells, from all of those cells (fallback, VIEW-22).
 // Each candidate stands `*_standoff_m` out from its target cell along the surface normal
 // (surface_normal.hpp), with the heading that puts the camera's optical axis (left or right side)
 // on the target. Targets are surface cells only (a 4-neighbour is empty), so interior cells of a
@@ -129,6 +131,8 @@ const char* describe(GenerateStatus s);
 struct GenerateStats {
   std::uint32_t range_candidates = 0;    // candidate targets examined
   std::uint32_t camera_candidates = 0;
+  std::uint32_t camera_fallback_candidates = 0;  // surface cells tried for stuck structures
+  std::uint32_t camera_fallback_kept = 0;        // viewpoints the fallback added
   std::uint32_t skipped_no_structure = 0;  // target's structure untracked or ignored
   std::array<std::uint32_t, kDiscardReasonCount> discarded{};  // per DiscardReason
   std::uint32_t merged = 0;              // valid candidates merged into a kept viewpoint

@@ -170,6 +170,29 @@ TEST_CASE("VIEW-V02 partly viewed wall: camera viewpoints only beside the viewed
   CHECK(g_gen.stats().range_candidates == 2);
 }
 
+TEST_CASE("VIEW-V11 stuck camera frontier: every unviewed surface cell becomes a candidate",
+          "[view][viewpoints][VIEW-V11][VIEW-22]") {
+  paintStraightWall();
+  paintRect(g_grid, 50, 30, 51, 39, CellLabel::viewed);
+  // Posts in front of both frontier cells hide them from any viewpoint along their normal.
+  paintRect(g_grid, 48, 29, 48, 29, CellLabel::occupied);
+  paintRect(g_grid, 48, 40, 48, 40, CellLabel::occupied);
+  const ViewParams p;
+  REQUIRE(run(p) == GenerateStatus::ok);
+  // The frontier cells gave no valid camera viewpoint, so the rest of the wall did.
+  CHECK(g_gen.stats().camera_fallback_candidates > 10);
+  CHECK(g_gen.stats().camera_fallback_kept > 0);
+  int camera = 0;
+  for (const Viewpoint& vp : g_set) {
+    checkViewpointIndependently(vp, p);
+    if (vp.kind != ViewpointKind::camera) continue;
+    ++camera;
+    CHECK(g_grid.label(vp.target) == CellLabel::occupied);
+    CHECK((vp.target.east < 29 || vp.target.east > 40));  // never the hidden frontier cells
+  }
+  CHECK(camera > 0);
+}
+
 TEST_CASE("VIEW-V03 convex corner: both faces and the corner get valid viewpoints",
           "[view][viewpoints][VIEW-V03][VIEW-06][VIEW-08][VIEW-10]") {
   REQUIRE(makeBox(g_grid, 40.0f, 0.5f));

@@ -1,0 +1,445 @@
+#include "firmware/core/mission/explorer.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace uvp {
+
+const char* describe(ExplorerError e) {
+  switch (e) {
+    case ExplorerError::ok: return "ok";
+    case ExplorerError::bad_box: return "bounding box refused (see the grid error)";
+    case ExplorerError::bad_depth: return "depth must be finite and > 0";
+    case ExplorerError::bad_sonar:
+      return "sonar: need 0 <= min_range < max_range, step > 0, 0 < sector <= 360 deg";
+    case ExplorerError::bad_camera:
+      return "camera: need 0 < hfov <= 180 deg, 0 <= min_range < max_range, frame period > 0";
+    case ExplorerError::bad_vehicle:
+      return "vehicle: radius, max speed and max yaw rate must be finite and > 0";
+    case ExplorerError::not_configured: return "mission not configured";
+  }
+  return "invalid error code";
+}
+
+namespace {
+
+bool positiveFinite(float v) { return std::isfinite(v) && v > 0.0f; }
+
+ExplorerError checkSpec(const MissionSpec& s) {
+  if (!positiveFinite(s.depth_m)) return ExplorerError::bad_depth;
+  const SonarParams& so = s.sonar;
+  if (!std::isfinite(so.min_range_m) || so.min_range_m < 0.0f || !positiveFinite(so.max_range_m) ||
+      so.min_range_m >= so.max_range_m || !positiveFinite(so.step_rad) ||
+      !positiveFinite(so.sector_rad) || so.sector_rad > kTwoPi ||
+      !positiveFinite(so.beam_width_rad)) {
+    return ExplorerError::bad_sonar;
+  }
+  const CameraParams& c = s.camera;
+  if (!positiveFinite(c.hfov_rad) || c.hfov_rad > kPi || !std::isfinite(c.min_range_m) ||
+      c.min_range_m < 0.0f || !positiveFinite(c.max_range_m) || c.min_range_m >= c.max_range_m ||
+      c.frame_period_us <= 0) {
+    return ExplorerError::bad_camera;
+  }
+  const VehicleParams& v = s.vehicle;
+  if (!positiveFinite(v.radius_m) || !positiveFinite(v.max_speed_mps) ||
+      !positiveFinite(v.max_yaw_rate_rad_s)) {
+    return ExplorerError::bad_vehicle;
+  }
+  return ExplorerError::ok;
+}
+
+// Closest point of segment [a, b] to p.
+Vec2f closestOnSegment(const Vec2f& a, const Vec2f& b, const Vec2f& p) {
+  const Vec2f ab = b - a;
+  const float len2 = ab.squaredNorm();
+  if (len2 <= 0.0f) return a;
+  const float t = std::min(1.0f, std::max(0.0f, (p - a).dot(ab) / len2));
+  return a + t * ab;
+}
+
+}  // namespace
+
+ExplorerError Explorer::configure(const MissionSpec& spec, GridConfigError& grid_error) {
+  grid_error = GridConfigError::ok;
+  const ExplorerError spec_error = checkSpec(spec);
+  if (spec_error != ExplorerError::ok) return spec_error;
+  GridGeometry geometry;
+  grid_error = GridGeometry::make(spec.box_origin_ne, spec.box_size_ne, spec.resolution_m, geometry);
+  if (grid_error != GridConfigError::ok) return ExplorerError::bad_box;
+
+  // Unit parameters derived from the spec, validated before anything changes.
+  MapperParams mapper = tuning_.mapper;
+  mapper.sonar = spec.sonar;
+  mapper.mission_depth_m = spec.depth_m;
+  ViewParams view = tuning_.view;
+  view.camera_side = spec.camera.side;
+  view.vehicle_radius_m = spec.vehicle.radius_m;
+  view.camera_min_range_m = spec.camera.min_range_m;
+  view.camera_max_range_m = spec.camera.max_range_m;
+  view.camera_standoff_m = std::min(std::max(view.camera_standoff_m, spec.camera.min_range_m),
+                                    spec.camera.max_range_m);
+  if (validate(view) != ViewParamsError::ok) return ExplorerError::bad_camera;
+  RiskParams risk = tuning_.risk;
+  risk.vehicle_radius_m = spec.vehicle.radius_m;
+  LosParams los = tuning_.los;
+  los.max_speed_mps = std::min(los.max_speed_mps, spec.vehicle.max_speed_mps);
+  los.min_speed_mps = std::min(los.min_speed_mps, los.max_speed_mps);
+  SectorParams sector = tuning_.sector;
+  sector.max_range_m = spec.sonar.max_range_m;
+  sector.sector_rad = spec.sonar.sector_rad;
+
+  grid_error = grid_.configure(geometry);
+  if (grid_error != GridConfigError::ok) return ExplorerError::bad_box;
+  if (mapper_.configure(mapper, grid_) != MapperConfigError::ok) return ExplorerError::bad_sonar;
+  if (generator_.configure(view) != ViewParamsError::ok) return ExplorerError::bad_camera;
+  if (nbv_.configure(tuning_.nbv) != NbvParamsError::ok) return ExplorerError::bad_vehicle;
+  if (risk_.setParams(risk) != RiskMapError::ok) return ExplorerError::bad_vehicle;
+  if (planner_.setParams(tuning_.rrt) != RrtStatus::ok) return ExplorerError::bad_vehicle;
+  if (los_.setParams(los) != LosError::ok) return ExplorerError::bad_vehicle;
+  tuning_.sector = sector;
+  tuning_.view = view;
+
+  nbv_.reset();
+  planner_.forgetSolution();
+  los_.stop();
+  (void)risk_.refresh(grid_);  // cannot fail: the grid is configured
+  (void)objects_.refresh(grid_, view.min_structure_area_m2);
+  viewpoints_.clear();
+  flown_path_.clear();
+
+  spec_ = spec;
+  configured_ = true;
+  phase_ = ExplorerPhase::searching;
+  motion_ = Motion::initial_scan;
+  has_target_ = false;
+  target_is_search_ = false;
+  replanning_ = false;
+  search_done_ = false;
+  have_last_step_ = false;
+  scan_turned_rad_ = 0.0f;
+  structures_total_ = 0;
+  structures_done_ = 0;
+  seed_ = spec.seed;
+  counters_ = ExplorerCounters{};
+  sector_centre_rad_ = 0.0f;
+  return ExplorerError::ok;
+}
+
+void Explorer::addBeam(const Beam& beam) {
+  if (!configured_) return;
+  ++counters_.beams_added;
+  (void)mapper_.integrateBeam(beam);  // every outcome is counted by the mapper
+}
+
+void Explorer::step(TimeUs now_us, const NavState& nav, std::uint32_t planner_iterations,
+                    ExplorerOutput& out) {
+  out = ExplorerOutput{};
+  if (!configured_) return;
+  ++counters_.steps;
+  const Pose2 pose = nav.pose2();
+  if (!have_last_step_) {
+    have_last_step_ = true;
+    last_step_us_ = now_us;
+    next_view_cycle_us_ = now_us;
+    next_camera_frame_us_ = now_us;
+    hold_heading_rad_ = pose.yaw_rad;
+    scan_last_yaw_rad_ = pose.yaw_rad;
+  }
+  const float dt_s = std::min(1.0f, std::max(1e-3f, static_cast<float>(now_us - last_step_us_) * 1e-6f));
+  last_step_us_ = now_us;
+
+  // Camera: the footprint of every frame taken near mission depth.
+  if (now_us >= next_camera_frame_us_) {
+    if (std::fabs(nav.depth_m - spec_.depth_m) <= tuning_.camera_depth_tolerance_m) {
+      (void)mapper_.markCameraFootprint(pose, spec_.camera);
+      ++counters_.camera_frames;
+    }
+    next_camera_frame_us_ += spec_.camera.frame_period_us;
+    if (next_camera_frame_us_ <= now_us) next_camera_frame_us_ = now_us + spec_.camera.frame_period_us;
+  }
+
+  if (phase_ != ExplorerPhase::complete && now_us >= next_view_cycle_us_) {
+    viewCycle(now_us, pose);
+    next_view_cycle_us_ = now_us + tuning_.view_period_us;
+  }
+  updateMotion(now_us, pose, planner_iterations, dt_s, out);
+  fillStatus(out);
+}
+
+void Explorer::viewCycle(TimeUs now_us, const Pose2& pose) {
+  ++counters_.view_cycles;
+  (void)objects_.refresh(grid_, tuning_.view.min_structure_area_m2);  // capacity: counted inside
+  bool refreshed = false;
+  (void)risk_.refreshIfChanged(grid_, refreshed);  // grid is configured: cannot fail
+  if (refreshed && motion_ == Motion::following && !flownPathStillValid(pose)) {
+    ++counters_.paths_invalidated;
+    replanning_ = false;
+    los_.stop();
+    motion_ = Motion::hold;
+    if (has_target_) startPlanning(now_us, pose);
+  }
+  (void)generator_.generate(grid_, objects_, viewpoints_);  // capacity: counted in stats()
+
+  // Structures with work left: those that still own a viewpoint.
+  structures_total_ = 0;
+  structures_done_ = 0;
+  for (const Structure& s : objects_.structures()) {
+    if (s.ignored) continue;
+    ++structures_total_;
+    bool work_left = false;
+    for (const Viewpoint& v : viewpoints_) {
+      if (v.structure == s.id) {
+        work_left = true;
+        break;
+      }
+    }
+    if (!work_left) ++structures_done_;
+  }
+
+  const Vec2f* focus = has_target_ ? &target_.position_ne : nullptr;
+  const SectorChoice sector = chooseSonarSector(grid_, pose, tuning_.sector, focus);
+  sector_centre_rad_ = sector.centre_offset_rad;
+
+  if (motion_ == Motion::initial_scan || motion_ == Motion::dwelling) return;
+  chooseTarget(now_us, pose);
+}
+
+void Explorer::chooseTarget(TimeUs now_us, const Pose2& pose) {
+  const NbvResult choice = nbv_.select(pose, viewpoints_, objects_);
+  if (choice.status == NbvStatus::chosen) {
+    phase_ = ExplorerPhase::inspecting;
+    // A kept choice is the same viewpoint re-validated on the new map; it may have crept a little
+    // as the map grew. Re-plan only when it moved far enough to matter.
+    const bool moved = (choice.viewpoint.position_ne - target_.position_ne).norm() >
+                       tuning_.replan_target_shift_m;
+    const bool new_target = !has_target_ || target_is_search_ || !choice.kept;
+    target_ = choice.viewpoint;
+    has_target_ = true;
+    target_is_search_ = false;
+    if (new_target) ++counters_.targets_chosen;
+    if (new_target || moved || motion_ == Motion::hold) startPlanning(now_us, pose);
+    return;
+  }
+  // No viewpoint left.
+  if (structures_total_ > 0 || search_done_) {
+    phase_ = ExplorerPhase::complete;
+    has_target_ = false;
+    replanning_ = false;
+    los_.stop();
+    motion_ = Motion::hold;
+    return;
+  }
+  // Nothing found yet: search toward the centre of the box (structures lie inside it).
+  if (!target_is_search_) {
+    const GridGeometry& g = grid_.geometry();
+    target_ = Viewpoint{};
+    const Vec2f centre = g.origin_ne + 0.5f * g.sizeM();
+    // The nearest valid point to the centre (an outlier cell may sit on the centre itself).
+    if (!findValidStart(centre, target_.position_ne)) target_.position_ne = centre;
+    target_.heading_rad = headingOf(target_.position_ne - pose.position_ne);
+    has_target_ = true;
+    target_is_search_ = true;
+    phase_ = ExplorerPhase::searching;
+    if ((target_.position_ne - pose.position_ne).norm() < 1.0f) {
+      search_done_ = true;  // already there and still nothing: nothing to inspect
+      has_target_ = false;
+      target_is_search_ = false;
+      return;
+    }
+    startPlanning(now_us, pose);
+  }
+}
+
+bool Explorer::findValidStart(const Vec2f& near_ne, Vec2f& start_ne) const {
+  if (risk_.stateValid(near_ne)) {
+    start_ne = near_ne;
+    return true;
+  }
+  // Rings of 16 directions every half cell out to 3 m: the nearest valid point, if any.
+  constexpr int kDirections = 16;
+  const float step_m = 0.5f * grid_.geometry().resolution_m;
+  const int rings = static_cast<int>(std::ceil(3.0f / step_m));
+  for (int r = 1; r <= rings; ++r) {
+    const float radius = static_cast<float>(r) * step_m;
+    for (int d = 0; d < kDirections; ++d) {
+      const float a = kTwoPi * static_cast<float>(d) / static_cast<float>(kDirections);
+      const Vec2f p = near_ne + radius * headingVector(a);
+      if (risk_.stateValid(p)) {
+        start_ne = p;
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
+void Explorer::startPlanning(TimeUs now_us, const Pose2& pose) {
+  Vec2f start = pose.position_ne;
+  if (!findValidStart(pose.position_ne, start)) {
+    motion_ = Motion::hold;  // boxed in on the current map: try again next cycle
+    return;
+  }
+  if (start != pose.position_ne) ++counters_.start_escapes;
+  const RrtStatus status = planner_.start(risk_, start, target_.position_ne, seed_);
+  seed_ = seed_ * 1664525u + 1013904223u;  // next plan, next stream; deterministic
+  if (status != RrtStatus::ok) {
+    ++counters_.planner_errors;
+    last_planner_error_ = status;
+    abandonTarget(now_us);
+    return;
+  }
+  plan_started_us_ = now_us;
+  plan_iterations_ = 0;
+  if (motion_ == Motion::following) {
+    replanning_ = true;  // keep flying the current path until the new one is ready
+  } else {
+    motion_ = Motion::planning;
+  }
+}
+
+void Explorer::abandonTarget(TimeUs now_us) {
+  ++counters_.targets_unreachable;
+  if (target_is_search_) {
+    search_done_ = true;
+  } else if (has_target_) {
+    nbv_.markUnreachable();
+  }
+  has_target_ = false;
+  target_is_search_ = false;
+  replanning_ = false;
+  los_.stop();
+  motion_ = Motion::hold;
+  next_view_cycle_us_ = now_us;  // choose again at once
+}
+
+bool Explorer::flownPathStillValid(const Pose2& pose) const {
+  const auto& pts = flown_path_.points_ne;
+  if (pts.size() < 2) return true;
+  // From the vehicle's projection on the nearest segment to the end.
+  std::size_t nearest = 0;
+  float best = INFINITY;
+  Vec2f from = pts[0];
+  for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
+    const Vec2f q = closestOnSegment(pts[i], pts[i + 1], pose.position_ne);
+    const float d = (q - pose.position_ne).squaredNorm();
+    if (d < best) {
+      best = d;
+      nearest = i;
+      from = q;
+    }
+  }
+  if (!risk_.motionValid(from, pts[nearest + 1])) return false;
+  for (std::size_t i = nearest + 1; i + 1 < pts.size(); ++i) {
+    if (!risk_.motionValid(pts[i], pts[i + 1])) return false;
+  }
+  return true;
+}
+
+void Explorer::planSlice(TimeUs now_us, const Pose2& pose, std::uint32_t planner_iterations) {
+  RrtSlice slice = planner_.iterate(risk_, planner_iterations);
+  if (slice.status == RrtStatus::map_changed) {
+    bool kept = false;
+    if (planner_.revalidate(risk_, kept) != RrtStatus::ok) {
+      // The map now blocks the start or the goal: plan afresh (or give the target up).
+      replanning_ = false;
+      los_.stop();
+      motion_ = Motion::hold;
+      startPlanning(now_us, pose);
+      return;
+    }
+    slice = planner_.iterate(risk_, planner_iterations);
+  }
+  plan_iterations_ += slice.iterations;
+  const bool enough =
+      plan_iterations_ >= tuning_.min_plan_iterations || slice.status == RrtStatus::pool_full;
+  if (planner_.hasSolution() && enough) {
+    flown_path_ = planner_.bestPath();
+    const float final_heading = target_is_search_ ? NAN : target_.heading_rad;
+    replanning_ = false;
+    if (los_.follow(flown_path_, final_heading) == LosError::ok) {
+      motion_ = Motion::following;
+      ++counters_.paths_flown;
+    } else {
+      abandonTarget(now_us);
+    }
+  } else if (now_us - plan_started_us_ > tuning_.max_plan_time_us) {
+    abandonTarget(now_us);
+  }
+}
+
+void Explorer::updateMotion(TimeUs now_us, const Pose2& pose, std::uint32_t planner_iterations,
+                            float dt_s, ExplorerOutput& out) {
+  out.surge_mps = 0.0f;
+  out.heading_rad = hold_heading_rad_;
+  switch (motion_) {
+    case Motion::hold:
+      break;
+    case Motion::initial_scan: {
+      // Turn in place (the autopilot limits the yaw rate) while the sonar sweeps.
+      scan_turned_rad_ += std::fabs(wrapPi(pose.yaw_rad - scan_last_yaw_rad_));
+      scan_last_yaw_rad_ = pose.yaw_rad;
+      if (scan_turned_rad_ >= tuning_.initial_scan_turn_rad) {
+        motion_ = Motion::hold;
+        hold_heading_rad_ = pose.yaw_rad;
+        out.heading_rad = hold_heading_rad_;
+        next_view_cycle_us_ = now_us;
+      } else {
+        out.heading_rad = wrapPi(pose.yaw_rad + degToRad(60.0f));
+      }
+      break;
+    }
+    case Motion::planning:
+      planSlice(now_us, pose, planner_iterations);
+      break;
+    case Motion::following: {
+      if (replanning_) planSlice(now_us, pose, planner_iterations);
+      if (motion_ != Motion::following) break;  // the new plan failed: target abandoned
+      const LosOutput lo = los_.update(pose, dt_s);
+      out.surge_mps = lo.surge_mps;
+      out.heading_rad = lo.heading_rad;
+      hold_heading_rad_ = lo.heading_rad;
+      if (lo.status == LosStatus::reached) {
+        ++counters_.targets_reached;
+        motion_ = Motion::dwelling;
+        // Stay until the camera has taken a frame from the viewpoint.
+        dwell_until_us_ = next_camera_frame_us_ + 1;
+        out.surge_mps = 0.0f;
+      } else if (lo.status == LosStatus::failed) {
+        abandonTarget(now_us);
+        out.surge_mps = 0.0f;
+      }
+      break;
+    }
+    case Motion::dwelling:
+      if (!target_is_search_) out.heading_rad = target_.heading_rad;
+      if (now_us >= dwell_until_us_) {
+        if (target_is_search_) {
+          search_done_ = true;
+        } else {
+          nbv_.markReached();
+        }
+        has_target_ = false;
+        target_is_search_ = false;
+        hold_heading_rad_ = pose.yaw_rad;
+        motion_ = Motion::hold;
+        next_view_cycle_us_ = now_us;
+      }
+      break;
+  }
+  out.surge_mps = std::min(std::max(out.surge_mps, 0.0f), spec_.vehicle.max_speed_mps);
+  out.heading_rad = wrapPi(out.heading_rad);
+}
+
+void Explorer::fillStatus(ExplorerOutput& out) const {
+  out.depth_m = spec_.depth_m;
+  out.sonar_sector_centre_rad = sector_centre_rad_;
+  out.phase = phase_;
+  out.has_target = has_target_;
+  out.target_ne = target_.position_ne;
+  out.target_heading_rad = target_.heading_rad;
+  out.structures_total = structures_total_;
+  out.structures_done = structures_done_;
+  out.viewpoints_left = static_cast<std::uint16_t>(viewpoints_.size());
+}
+
+}  // namespace uvp

@@ -1,0 +1,507 @@
+#include "firmware/core/plan/risk_map.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace uvp {
+
+namespace {
+
+// Squared distance standing for "no obstacle on this line" in the lower-envelope passes. Large
+// enough to dominate any real squared distance ((2 * 1024)^2 ~ 4e6 cells^2), small enough that
+// sums stay finite and differences of two such values stay exact-ish (no inf - inf = NaN).
+constexpr float kNoObstacleSq = 1.0e12f;
+constexpr float kSqrt2 = 1.41421356f;
+// motionValid checks a circle this much larger than stateValid, so that every point of a
+// segment it accepts also passes stateValid despite float rounding in the two formulas.
+constexpr float kMotionMarginM = 1.0e-4f;
+// Every lower bound is shrunk by this factor so that float rounding (a few ulp) can never lift
+// it above the exact sum it bounds: near-ties are then always settled by the exact integral.
+constexpr float kBoundShrink = 1.0f - 2.0e-5f;
+
+std::int32_t clampI(std::int32_t v, std::int32_t lo, std::int32_t hi) {
+  return v < lo ? lo : (v > hi ? hi : v);
+}
+float clampF(float v, float lo, float hi) { return v < lo ? lo : (v > hi ? hi : v); }
+
+// 1-D squared distance transform of sampled function f (Felzenszwalb & Huttenlocher 2012):
+// d[q] = min_p (q - p)^2 + f[p]. O(n), two bounded loops over the lower envelope of parabolas.
+void lowerEnvelope1d(const float* f, float* d, std::int32_t n, std::int32_t* v, float* z) {
+  if (n <= 0) return;
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  std::int32_t k = 0;
+  v[0] = 0;
+  z[0] = -kInf;
+  z[1] = kInf;
+  for (std::int32_t q = 1; q < n; ++q) {
+    const float fq = f[q] + static_cast<float>(q) * static_cast<float>(q);
+    float s = 0.0f;
+    // Pops parabolas hidden by the new one; k only decreases, so at most n pops in total.
+    for (;;) {
+      const std::int32_t p = v[k];
+      const float fp = f[p] + static_cast<float>(p) * static_cast<float>(p);
+      s = (fq - fp) / (2.0f * static_cast<float>(q - p));
+      if (k > 0 && s <= z[k]) {
+        --k;
+      } else {
+        break;
+      }
+    }
+    ++k;
+    v[k] = q;
+    z[k] = s;
+    z[k + 1] = kInf;
+  }
+  k = 0;
+  for (std::int32_t q = 0; q < n; ++q) {
+    while (k + 1 < n && z[k + 1] < static_cast<float>(q)) ++k;  // k < n bounds it
+    const float dq = static_cast<float>(q - v[k]);
+    d[q] = dq * dq + f[v[k]];
+  }
+}
+
+float pointBoxDistSq(const Vec2f& p, const Vec2f& lo, const Vec2f& hi) {
+  const float dx = p.x() < lo.x() ? lo.x() - p.x() : (p.x() > hi.x() ? p.x() - hi.x() : 0.0f);
+  const float dy = p.y() < lo.y() ? lo.y() - p.y() : (p.y() > hi.y() ? p.y() - hi.y() : 0.0f);
+  return dx * dx + dy * dy;
+}
+
+float pointSegDistSq(const Vec2f& p, const Vec2f& a, const Vec2f& b) {
+  const Vec2f ab = b - a;
+  const float len_sq = ab.squaredNorm();
+  float t = 0.0f;
+  if (len_sq > 0.0f) t = clampF((p - a).dot(ab) / len_sq, 0.0f, 1.0f);
+  return (a + t * ab - p).squaredNorm();
+}
+
+// Does the closed segment touch the closed box? Liang-Barsky clipping, zero components handled.
+bool segmentTouchesBox(const Vec2f& a, const Vec2f& b, const Vec2f& lo, const Vec2f& hi) {
+  float t0 = 0.0f;
+  float t1 = 1.0f;
+  const Vec2f d = b - a;
+  for (int axis = 0; axis < 2; ++axis) {
+    const float da = d[axis];
+    const float pa = a[axis];
+    if (da == 0.0f) {
+      if (pa < lo[axis] || pa > hi[axis]) return false;
+      continue;
+    }
+    float ta = (lo[axis] - pa) / da;
+    float tb = (hi[axis] - pa) / da;
+    if (ta > tb) {
+      const float tmp = ta;
+      ta = tb;
+      tb = tmp;
+    }
+    if (ta > t0) t0 = ta;
+    if (tb < t1) t1 = tb;
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+// Squared distance between a segment and an axis-aligned box (0 when they touch). For two
+// disjoint convex polygons the minimum is reached at a vertex of one of them.
+float segmentBoxDistSq(const Vec2f& a, const Vec2f& b, const Vec2f& lo, const Vec2f& hi) {
+  if (segmentTouchesBox(a, b, lo, hi)) return 0.0f;
+  float best = pointBoxDistSq(a, lo, hi);
+  const float db = pointBoxDistSq(b, lo, hi);
+  if (db < best) best = db;
+  const Vec2f corners[4] = {lo, Vec2f(lo.x(), hi.y()), Vec2f(hi.x(), lo.y()), hi};
+  for (const Vec2f& c : corners) {
+    const float dc = pointSegDistSq(c, a, b);
+    if (dc < best) best = dc;
+  }
+  return best;
+}
+
+}  // namespace
+
+const char* describe(RiskMapError e) {
+  switch (e) {
+    case RiskMapError::ok: return "ok";
+    case RiskMapError::grid_not_configured: return "the grid has no geometry (configure it first)";
+    case RiskMapError::bad_params:
+      return "risk parameters must be finite with gain >= 0, influence > 0, radius >= 0";
+  }
+  return "invalid error code";
+}
+
+RiskMapError RiskMap::setParams(const RiskParams& p) {
+  if (!std::isfinite(p.risk_gain) || !std::isfinite(p.influence_m) ||
+      !std::isfinite(p.vehicle_radius_m) || p.risk_gain < 0.0f || p.influence_m <= 0.0f ||
+      p.vehicle_radius_m < 0.0f) {
+    return RiskMapError::bad_params;
+  }
+  params_ = p;
+  return RiskMapError::ok;
+}
+
+RiskMapError RiskMap::refresh(const Grid& grid) {
+  if (!grid.configured()) return RiskMapError::grid_not_configured;
+  geometry_ = grid.geometry();
+  const std::int32_t rows = geometry_.cells_north;
+  const std::int32_t cols = geometry_.cells_east;
+  const std::int32_t n = geometry_.cellCount();
+  bool any_obstacle = false;
+  for (std::int32_t i = 0; i < n; ++i) {
+    const bool obstacle = isObstacle(grid.cell(i).label);
+    obstacle_[static_cast<std::size_t>(i)] = obstacle ? 1u : 0u;
+    any_obstacle = any_obstacle || obstacle;
+  }
+  if (!any_obstacle) {
+    for (std::int32_t i = 0; i < n; ++i) dist_m_[static_cast<std::size_t>(i)] = kFarM;
+  } else {
+    // Pass 1, along each row (east): squared distance to the nearest obstacle in the same row.
+    for (std::int32_t r = 0; r < rows; ++r) {
+      for (std::int32_t c = 0; c < cols; ++c) {
+        line_f_[static_cast<std::size_t>(c)] =
+            obstacle_[static_cast<std::size_t>(r * cols + c)] != 0 ? 0.0f : kNoObstacleSq;
+      }
+      lowerEnvelope1d(line_f_.data(), line_d_.data(), cols, env_v_.data(), env_z_.data());
+      for (std::int32_t c = 0; c < cols; ++c) {
+        dist_m_[static_cast<std::size_t>(r * cols + c)] = line_d_[static_cast<std::size_t>(c)];
+      }
+    }
+    // Pass 2, along each column (north) over pass 1's result: exact squared Euclidean distance.
+    const float res = geometry_.resolution_m;
+    for (std::int32_t c = 0; c < cols; ++c) {
+      for (std::int32_t r = 0; r < rows; ++r) {
+        line_f_[static_cast<std::size_t>(r)] = dist_m_[static_cast<std::size_t>(r * cols + c)];
+      }
+      lowerEnvelope1d(line_f_.data(), line_d_.data(), rows, env_v_.data(), env_z_.data());
+      for (std::int32_t r = 0; r < rows; ++r) {
+        const float d_sq = line_d_[static_cast<std::size_t>(r)];
+        dist_m_[static_cast<std::size_t>(r * cols + c)] =
+            d_sq >= 0.5f * kNoObstacleSq ? kFarM : std::sqrt(d_sq) * res;
+      }
+    }
+  }
+  grid_revision_ = grid.revision();
+  have_grid_revision_ = true;
+  ready_ = true;
+  ++revision_;
+  return RiskMapError::ok;
+}
+
+RiskMapError RiskMap::refreshIfChanged(const Grid& grid, bool& refreshed) {
+  refreshed = false;
+  if (!grid.configured()) return RiskMapError::grid_not_configured;
+  if (ready_ && have_grid_revision_ && grid.revision() == grid_revision_) return RiskMapError::ok;
+  const RiskMapError e = refresh(grid);
+  refreshed = (e == RiskMapError::ok);
+  return e;
+}
+
+float RiskMap::interpolatedCentreDistM(const Vec2f& p) const {
+  const float res = geometry_.resolution_m;
+  const float u = (p.x() - geometry_.origin_ne.x()) / res - 0.5f;
+  const float w = (p.y() - geometry_.origin_ne.y()) / res - 0.5f;
+  const std::int32_t rows = geometry_.cells_north;
+  const std::int32_t cols = geometry_.cells_east;
+  const std::int32_t i0 = clampI(static_cast<std::int32_t>(std::floor(u)), 0, rows - 1);
+  const std::int32_t j0 = clampI(static_cast<std::int32_t>(std::floor(w)), 0, cols - 1);
+  const std::int32_t i1 = i0 + 1 < rows ? i0 + 1 : i0;
+  const std::int32_t j1 = j0 + 1 < cols ? j0 + 1 : j0;
+  const float fu = clampF(u - static_cast<float>(i0), 0.0f, 1.0f);
+  const float fw = clampF(w - static_cast<float>(j0), 0.0f, 1.0f);
+  const float d00 = dist_m_[static_cast<std::size_t>(i0 * cols + j0)];
+  const float d01 = dist_m_[static_cast<std::size_t>(i0 * cols + j1)];
+  const float d10 = dist_m_[static_cast<std::size_t>(i1 * cols + j0)];
+  const float d11 = dist_m_[static_cast<std::size_t>(i1 * cols + j1)];
+  const float a = d00 + (d01 - d00) * fw;
+  const float b = d10 + (d11 - d10) * fw;
+  return a + (b - a) * fu;
+}
+
+float RiskMap::clearanceM(const Vec2f& p_ne) const {
+  if (!ready_ || !geometry_.contains(p_ne)) return 0.0f;
+  const float d = interpolatedCentreDistM(p_ne) - 0.5f * geometry_.resolution_m;
+  return d > 0.0f ? d : 0.0f;
+}
+
+float RiskMap::riskFromClearance(float clearance_m) const {
+  const float gap = clearance_m - params_.vehicle_radius_m;
+  if (gap <= 0.0f) return 1.0f;
+  if (gap >= params_.influence_m) return 0.0f;
+  const float x = 1.0f - gap / params_.influence_m;
+  return x * x;
+}
+
+namespace {
+// Antiderivative of the risk as a function of clearance u: G(b) - G(a) = integral_a^b risk(u) du.
+float riskAntiderivative(float u, float radius_m, float influence_m) {
+  if (u <= radius_m) return u;
+  if (u >= radius_m + influence_m) return radius_m + influence_m / 3.0f;
+  const float x = 1.0f - (u - radius_m) / influence_m;
+  return radius_m + (influence_m / 3.0f) * (1.0f - x * x * x);
+}
+}  // namespace
+
+float RiskMap::segmentCostLowerBound(float ca, float cb, float len) const {
+  if (!(len > 0.0f)) return 0.0f;
+  const float half = 0.5f * len;
+  // segmentCost samples at s_i = (i + 1/2) h from an end, h <= res / 2. With risk(s) >= g(s) =
+  // risk(c + sqrt2 s) decreasing, sum_i g(s_i) h >= integral of g from h/2 on, and h/2 <= res/4.
+  const float s0 = 0.25f * geometry_.resolution_m < half ? 0.25f * geometry_.resolution_m : half;
+  const float r = params_.vehicle_radius_m;
+  const float infl = params_.influence_m;
+  // integral_{s0}^{half} risk(c + sqrt2 s) ds = (G(c + sqrt2 half) - G(c + sqrt2 s0)) / sqrt2.
+  const float ia = (riskAntiderivative(ca + kSqrt2 * half, r, infl) -
+                    riskAntiderivative(ca + kSqrt2 * s0, r, infl)) / kSqrt2;
+  const float ib = (riskAntiderivative(cb + kSqrt2 * half, r, infl) -
+                    riskAntiderivative(cb + kSqrt2 * s0, r, infl)) / kSqrt2;
+  const float risk_part = ia + ib;
+  // 0.99: float rounding of the two computations.
+  return kBoundShrink * (len + params_.risk_gain * (risk_part > 0.0f ? 0.99f * risk_part : 0.0f));
+}
+
+bool RiskMap::segmentRiskFree(float ca, float cb, float len) const {
+  // Along the segment clearance >= max(ca - sqrt2 s, cb - sqrt2 (len - s)) >= (ca + cb - sqrt2 len) / 2.
+  const float margin = 1.0e-3f;
+  return 0.5f * (ca + cb - kSqrt2 * len) >= params_.vehicle_radius_m + params_.influence_m + margin;
+}
+
+float RiskMap::risk(const Vec2f& p_ne) const {
+  if (!ready_ || !geometry_.contains(p_ne)) return 1.0f;
+  return riskFromClearance(clearanceM(p_ne));
+}
+
+bool RiskMap::circleHitsObstacle(const Vec2f& p, float radius_m) const {
+  const float res = geometry_.resolution_m;
+  const CellCoord lo = geometry_.cellOf(p - Vec2f(radius_m, radius_m));
+  const CellCoord hi = geometry_.cellOf(p + Vec2f(radius_m, radius_m));
+  const std::int32_t n0 = clampI(lo.north, 0, geometry_.cells_north - 1);
+  const std::int32_t n1 = clampI(hi.north, 0, geometry_.cells_north - 1);
+  const std::int32_t e0 = clampI(lo.east, 0, geometry_.cells_east - 1);
+  const std::int32_t e1 = clampI(hi.east, 0, geometry_.cells_east - 1);
+  const float r_sq = radius_m * radius_m;
+  for (std::int32_t i = n0; i <= n1; ++i) {
+    for (std::int32_t j = e0; j <= e1; ++j) {
+      if (obstacle_[static_cast<std::size_t>(i * geometry_.cells_east + j)] == 0) continue;
+      const Vec2f cell_lo = geometry_.origin_ne + Vec2f(static_cast<float>(i) * res,
+                                                        static_cast<float>(j) * res);
+      if (pointBoxDistSq(p, cell_lo, cell_lo + Vec2f(res, res)) <= r_sq) return true;
+    }
+  }
+  return false;
+}
+
+bool RiskMap::capsuleHitsObstacle(const Vec2f& a, const Vec2f& b, float radius_m) const {
+  const float res = geometry_.resolution_m;
+  const Vec2f pmin = a.cwiseMin(b) - Vec2f(radius_m, radius_m);
+  const Vec2f pmax = a.cwiseMax(b) + Vec2f(radius_m, radius_m);
+  const CellCoord lo = geometry_.cellOf(pmin);
+  const CellCoord hi = geometry_.cellOf(pmax);
+  const std::int32_t n0 = clampI(lo.north, 0, geometry_.cells_north - 1);
+  const std::int32_t n1 = clampI(hi.north, 0, geometry_.cells_north - 1);
+  const std::int32_t e0 = clampI(lo.east, 0, geometry_.cells_east - 1);
+  const std::int32_t e1 = clampI(hi.east, 0, geometry_.cells_east - 1);
+  const float r_sq = radius_m * radius_m;
+  for (std::int32_t i = n0; i <= n1; ++i) {
+    for (std::int32_t j = e0; j <= e1; ++j) {
+      if (obstacle_[static_cast<std::size_t>(i * geometry_.cells_east + j)] == 0) continue;
+      const Vec2f cell_lo = geometry_.origin_ne + Vec2f(static_cast<float>(i) * res,
+                                                        static_cast<float>(j) * res);
+      if (segmentBoxDistSq(a, b, cell_lo, cell_lo + Vec2f(res, res)) <= r_sq) return true;
+    }
+  }
+  return false;
+}
+
+bool RiskMap::stateValid(const Vec2f& p_ne) const {
+  if (!ready_ || !geometry_.contains(p_ne)) return false;
+  const float res = geometry_.resolution_m;
+  const float r = params_.vehicle_radius_m;
+  const CellCoord c = geometry_.cellOf(p_ne);
+  const CellCoord cc{clampI(c.north, 0, geometry_.cells_north - 1),
+                     clampI(c.east, 0, geometry_.cells_east - 1)};
+  const float d = centreDistM(cc);
+  if (d >= kFarM) return true;
+  // dist(p, nearest square) lies in [d - res*sqrt2, d + res*(sqrt2 - 1)/2] (sdd.md, PLAN-03).
+  if (d - res * kSqrt2 > r) return true;
+  if (d + 0.5f * res * (kSqrt2 - 1.0f) < r) return false;
+  return !circleHitsObstacle(p_ne, r);
+}
+
+bool RiskMap::motionValid(const Vec2f& a_ne, const Vec2f& b_ne) const {
+  if (!ready_ || !geometry_.contains(a_ne) || !geometry_.contains(b_ne)) return false;
+  const float res = geometry_.resolution_m;
+  const float r = params_.vehicle_radius_m + kMotionMarginM;
+  const Vec2f ab = b_ne - a_ne;
+  const float len = ab.norm();
+  if (len <= 1.0e-6f) return !circleHitsObstacle(a_ne, r);
+  const Vec2f dir = ab / len;
+  const float min_advance = 0.25f * res;  // a sphere-tracing step smaller than this: scan exactly
+  const float exact_step = 0.5f * res;
+  const std::int32_t max_steps = static_cast<std::int32_t>(std::ceil(len / min_advance)) + 2;
+  float t = 0.0f;
+  for (std::int32_t s = 0; s < max_steps && t < len; ++s) {
+    const Vec2f p = a_ne + dir * t;
+    const CellCoord c = geometry_.cellOf(p);
+    const CellCoord cc{clampI(c.north, 0, geometry_.cells_north - 1),
+                       clampI(c.east, 0, geometry_.cells_east - 1)};
+    const float d = centreDistM(cc);
+    if (d >= kFarM) return true;
+    // Every point closer to p than (lower bound - r) has its whole circle clear.
+    const float free_m = d - res * kSqrt2 - r;
+    if (free_m >= min_advance) {
+      t += free_m;
+      continue;
+    }
+    const float t1 = t + exact_step < len ? t + exact_step : len;
+    if (capsuleHitsObstacle(p, a_ne + dir * t1, r)) return false;
+    t = t1;
+  }
+  return t >= len;
+}
+
+float RiskMap::segmentCost(const Vec2f& a_ne, const Vec2f& b_ne) const {
+  if (!isFinite(a_ne) || !isFinite(b_ne)) return std::numeric_limits<float>::infinity();
+  if (!ready_) return (b_ne - a_ne).norm() * (1.0f + params_.risk_gain);
+  SegmentIntegral s;
+  beginSegment(s, a_ne, b_ne, 0.0f, 0.0f);
+  (void)advanceSegment(s, kMaxCostSamples);  // all samples: always completes
+  return segmentValue(s);
+}
+
+void RiskMap::beginSegment(SegmentIntegral& s, const Vec2f& a_ne, const Vec2f& b_ne,
+                           float clearance_a_m, float clearance_b_m) const {
+  s.a_ne = a_ne;
+  s.ab_ne = b_ne - a_ne;
+  s.length_m = s.ab_ne.norm();
+  s.risk_sum = 0.0f;
+  s.i = 0;
+  s.last_clearance_m = clearance_a_m;
+  s.end_clearance_m = clearance_b_m;
+  if (!(s.length_m > 0.0f)) {
+    s.n = 0;
+    s.inv_n = 1.0f;
+    s.h_m = 0.0f;
+    return;
+  }
+  const float half_cell = 0.5f * geometry_.resolution_m;
+  float n_f = std::ceil(s.length_m / half_cell);
+  if (n_f < 1.0f) n_f = 1.0f;
+  if (n_f > static_cast<float>(kMaxCostSamples)) n_f = static_cast<float>(kMaxCostSamples);
+  s.n = static_cast<std::int32_t>(n_f);
+  s.inv_n = 1.0f / n_f;
+  s.h_m = s.length_m * s.inv_n;
+}
+
+bool RiskMap::advanceSegment(SegmentIntegral& s, std::int32_t max_samples) const {
+  const std::int32_t stop = (s.n - s.i) < max_samples ? s.n : s.i + max_samples;
+  for (; s.i < stop; ++s.i) {
+    const float t = (static_cast<float>(s.i) + 0.5f) * s.inv_n;
+    const Vec2f q = s.a_ne + t * s.ab_ne;
+    if (geometry_.contains(q)) {
+      const float c = clearanceM(q);
+      s.last_clearance_m = c;
+      s.risk_sum += riskFromClearance(c);
+    } else {
+      s.last_clearance_m = 0.0f;
+      s.risk_sum += 1.0f;
+    }
+  }
+  return s.done();
+}
+
+float RiskMap::segmentValue(const SegmentIntegral& s) const {
+  return s.length_m + params_.risk_gain * s.risk_sum * (s.length_m * s.inv_n);
+}
+
+float RiskMap::segmentCoarseLowerBound(const Vec2f& a_ne, const Vec2f& b_ne, float ca, float cb,
+                                       std::int32_t stride, float stop_above) const {
+  SegmentIntegral s;
+  beginSegment(s, a_ne, b_ne, ca, cb);
+  if (s.n <= 0) return 0.0f;
+  if (stride < 2) stride = 2;
+  const float h = s.h_m;
+  const std::int32_t half = stride / 2;
+  float bound_sum = 0.0f;
+  const float risk_free_m = params_.vehicle_radius_m + params_.influence_m;
+  // Samples closer to an end than this may get a nonzero bound from that end's clearance.
+  auto zone = [&](float c_end) -> std::int32_t {
+    if (c_end >= risk_free_m) return 0;
+    const float z = std::ceil((risk_free_m - c_end) / (kSqrt2 * h) + 1.0f);
+    return z > static_cast<float>(s.n) ? s.n : static_cast<std::int32_t>(z);
+  };
+  const std::int32_t zone_a = zone(ca);
+  const std::int32_t zone_b = zone(cb);
+  // Blocks of `stride` samples; the sampled one is in the middle of its block.
+  const float scale = params_.risk_gain * 0.99f * (s.length_m * s.inv_n);
+  // bound_sum only grows: once the bound passes stop_above the rest cannot bring it back.
+  const float stop_sum = scale > 0.0f ? (stop_above - s.length_m) / scale
+                                      : std::numeric_limits<float>::infinity();
+  for (std::int32_t block = 0; block * stride < s.n; ++block) {
+    if (bound_sum > stop_sum) break;
+    const std::int32_t first = block * stride;
+    const std::int32_t last = first + stride - 1 < s.n - 1 ? first + stride - 1 : s.n - 1;
+    std::int32_t mid = first + half;
+    if (mid > last) mid = last;
+    const float t = (static_cast<float>(mid) + 0.5f) * s.inv_n;
+    const Vec2f q = s.a_ne + t * s.ab_ne;
+    float cm = kFarM;  // outside the box (rounding only): no information, true risk 1
+    float rm = 1.0f;
+    if (geometry_.contains(q)) {
+      cm = clearanceM(q);
+      rm = riskFromClearance(cm);
+    }
+    bound_sum += rm;
+    // Risk-free block: the bound from its sample is 0 for all, and the end bounds add nothing
+    // outside the end zones (clearance bound from an end >= radius + influence).
+    const bool away_from_ends = first >= zone_a && last < s.n - zone_b;
+    if (away_from_ends) {
+      // Only the block's own sample bounds its neighbours; the bound is symmetric about it and
+      // reaches 0 once cm + sqrt2 * distance >= radius + influence.
+      const std::int32_t reach = (mid - first) > (last - mid) ? mid - first : last - mid;
+      for (std::int32_t m = 1; m <= reach; ++m) {
+        const float c = cm + kSqrt2 * static_cast<float>(m) * h;
+        if (c >= risk_free_m) break;
+        const float count = static_cast<float>((mid - m >= first ? 1 : 0) + (mid + m <= last ? 1 : 0));
+        bound_sum += count * riskFromClearance(c);
+      }
+      continue;
+    }
+    for (std::int32_t j = first; j <= last; ++j) {
+      if (j == mid) continue;
+      const float dm = static_cast<float>(j > mid ? j - mid : mid - j) * h;
+      const float da = (static_cast<float>(j) + 0.5f) * h;
+      const float db = (static_cast<float>(s.n - j) - 0.5f) * h;
+      float c = cm + kSqrt2 * dm;
+      const float c_from_a = ca + kSqrt2 * da;
+      const float c_from_b = cb + kSqrt2 * db;
+      if (c_from_a < c) c = c_from_a;
+      if (c_from_b < c) c = c_from_b;
+      bound_sum += riskFromClearance(c);
+    }
+  }
+  return kBoundShrink * (s.length_m + params_.risk_gain * 0.99f * bound_sum * (s.length_m * s.inv_n));
+}
+
+float RiskMap::segmentPartialLowerBound(const SegmentIntegral& s) const {
+  if (s.done()) return segmentValue(s);
+  // Remaining samples j = i..n-1 at (j + 1/2) h from a. Their clearance is at most the last known
+  // clearance (previous sample, or a) + sqrt2 * distance, and at most clearance(b) + sqrt2 *
+  // distance to b. The first half is bounded from the last known point (distance >= h/2), the
+  // second from b (distance >= h/2); a decreasing bound g gives sum g(d0 + m h) h >= integral.
+  const std::int32_t remaining = s.n - s.i;
+  const std::int32_t m1 = (remaining + 1) / 2;
+  const std::int32_t m2 = remaining - m1;
+  const float h = s.h_m;
+  const float r = params_.vehicle_radius_m;
+  const float infl = params_.influence_m;
+  const float d0 = 0.5f * h;
+  const float c1 = s.last_clearance_m;
+  const float c2 = s.end_clearance_m;
+  const float i1 = (riskAntiderivative(c1 + kSqrt2 * (d0 + static_cast<float>(m1) * h), r, infl) -
+                    riskAntiderivative(c1 + kSqrt2 * d0, r, infl)) / kSqrt2;
+  const float i2 = m2 > 0 ? (riskAntiderivative(c2 + kSqrt2 * (d0 + static_cast<float>(m2) * h), r, infl) -
+                             riskAntiderivative(c2 + kSqrt2 * d0, r, infl)) / kSqrt2
+                          : 0.0f;
+  const float tail = i1 + i2 > 0.0f ? 0.99f * (i1 + i2) : 0.0f;
+  // (length * inv_n) as in segmentValue, so that the prefix term matches it.
+  return kBoundShrink * (s.length_m + params_.risk_gain * (s.risk_sum * (s.length_m * s.inv_n) + tail));
+}
+
+}  // namespace uvp

@@ -1,0 +1,168 @@
+// Risk map: distance to the nearest obstacle, the risk derived from it, state and motion
+// validity for the vehicle's bounding circle, and the risk-integral segment cost.
+//
+// The planner (RRT*), the view planner (reachability) and uvp-plancheck (through OMPL) all ask
+// this one object, so "valid" and "cost" mean the same everywhere.
+//
+// Obstacles are the cells with isObstacle(label) (occupied or viewed). Unseen, occluded and
+// occplane cells are free for validity, as in the paper (the vehicle plans over the known map and
+// must be allowed to enter unexplored water; the sonar sees ahead before it gets there). See
+// sdd.md (PLAN-02).
+//
+// Storage: fixed arrays of config::kMaxGridCells inside the object (about 0.8 MB): place the
+// object in static storage. Not thread-safe: refresh() and the queries must not overlap.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <limits>
+
+#include "firmware/config/uvp_config.hpp"
+#include "firmware/core/common/geometry.hpp"
+#include "firmware/core/common/grid.hpp"
+
+namespace uvp {
+
+struct RiskParams {
+  float risk_gain = 10.0f;        // k in (1 + k * risk); dimensionless, >= 0
+  float influence_m = 3.0f;       // hull-to-obstacle gap beyond which risk is exactly 0, > 0
+  float vehicle_radius_m = 0.8f;  // bounding circle of the vehicle, >= 0
+};
+
+enum class RiskMapError : std::uint8_t {
+  ok = 0,
+  grid_not_configured,  // the grid has no geometry yet
+  bad_params,           // non-finite or out-of-range RiskParams
+};
+const char* describe(RiskMapError e);
+
+// State of one segmentCost integral evaluated piecewise (RiskMap::beginSegment / advanceSegment).
+// Evaluating all of it gives exactly segmentCost(a, b): same samples, same order, same sums.
+struct SegmentIntegral {
+  Vec2f a_ne{0.0f, 0.0f};
+  Vec2f ab_ne{0.0f, 0.0f};
+  float length_m = 0.0f;
+  float inv_n = 1.0f;
+  float h_m = 0.0f;              // sample spacing
+  float risk_sum = 0.0f;         // sum of the risks sampled so far
+  float last_clearance_m = 0.0f; // clearance at the last sample (or at a before the first)
+  float end_clearance_m = 0.0f;  // clearance at b (given by the caller)
+  std::int32_t n = 0;            // samples in all
+  std::int32_t i = 0;            // samples done
+  bool done() const { return i >= n; }
+};
+
+class RiskMap {
+ public:
+  // Distance reported where there is no obstacle at all in the box [m].
+  static constexpr float kFarM = 1.0e6f;
+
+  // Sets the parameters. bad_params (and no change) for k < 0, influence <= 0, radius < 0 or
+  // non-finite values. Takes effect at once for risk() and validity (no refresh needed). O(1).
+  RiskMapError setParams(const RiskParams& params);
+  const RiskParams& params() const { return params_; }
+
+  // Recomputes the obstacle mask and the distance field from the grid's labels: exact Euclidean
+  // distance transform (Felzenszwalb-Huttenlocher, two separable 1-D lower-envelope passes, no
+  // recursion), O(cells): about 4 ms for 400 x 400 cells on the (shared) build machine. Fails only for an
+  // unconfigured grid (the map is then left as it was). Records grid.revision().
+  RiskMapError refresh(const Grid& grid);
+  // refresh() only when grid.revision() differs from the one last refreshed (or never refreshed).
+  // `refreshed` tells whether work was done. O(1) when unchanged.
+  RiskMapError refreshIfChanged(const Grid& grid, bool& refreshed);
+
+  bool ready() const { return ready_; }
+  const GridGeometry& geometry() const { return geometry_; }
+  // Counts refreshes; the planner notices a changed map by it (wraps; compare for inequality).
+  std::uint32_t revision() const { return revision_; }
+
+  // Approximate distance from p to the nearest obstacle cell square [m], >= 0: bilinear
+  // interpolation of the exact centre-to-centre distance minus half a cell. Within one cell
+  // (resolution_m) of the true value (bound derived in sdd.md). kFarM without obstacles; 0 for
+  // points outside the box or non-finite. O(1).
+  float clearanceM(const Vec2f& p_ne) const;
+  // Risk in [0, 1]: gap = clearanceM - vehicle_radius; risk = 1 at gap <= 0, (1 - gap/influence)^2
+  // in between, exactly 0 for gap >= influence. 1 outside the box. O(1).
+  float risk(const Vec2f& p_ne) const;
+
+  // Valid = p inside the box and no obstacle cell "within" the vehicle's circle, where a cell is
+  // within when its closed square and the closed disc of radius vehicle_radius_m around p
+  // intersect (distance from p to the square <= radius). Exact; a distance-field test decides
+  // most queries in O(1), the rest scan the (2r/res + 2)^2 cells around p.
+  bool stateValid(const Vec2f& p_ne) const;
+  // Valid = both ends inside the box and no obstacle square within radius of ANY point of the
+  // segment (the swept capsule, exact: a vehicle cannot slip through a diagonal gap between two
+  // cells that share a corner, even with radius 0). Sphere-traces the distance field and scans
+  // cells exactly only near obstacles; O(length / resolution) steps, each O(1) or O((r/res)^2).
+  bool motionValid(const Vec2f& a_ne, const Vec2f& b_ne) const;
+  // Integral of (1 + k * risk) ds along the straight segment, midpoint rule with sub-intervals of
+  // at most half a cell (at most kMaxCostSamples). >= length. Symmetric in a and b (up to float
+  // rounding). +infinity for non-finite input. O(length / resolution).
+  float segmentCost(const Vec2f& a_ne, const Vec2f& b_ne) const;
+
+  // Piecewise evaluation of segmentCost (for the planner: an integral can be abandoned as soon
+  // as its lower bound shows it cannot win). clearance_a_m / clearance_b_m must be clearanceM(a)
+  // and clearanceM(b). beginSegment: O(1). advanceSegment: up to max_samples samples, true when
+  // complete. segmentValue: exact (== segmentCost) once complete. segmentPartialLowerBound: a
+  // lower bound of the final value at any stage (exact once complete), O(1).
+  void beginSegment(SegmentIntegral& s, const Vec2f& a_ne, const Vec2f& b_ne, float clearance_a_m,
+                    float clearance_b_m) const;
+  bool advanceSegment(SegmentIntegral& s, std::int32_t max_samples) const;
+  float segmentValue(const SegmentIntegral& s) const;
+  float segmentPartialLowerBound(const SegmentIntegral& s) const;
+
+  // A tighter lower bound of segmentCost(a, b) at about 1/stride of its work: the risk is
+  // sampled at every stride-th of segmentCost's sample points only; every other sample point is
+  // bounded from the nearest sampled point (or end) with the sqrt(2)-Lipschitz clearance.
+  // O(length / (stride * res)) map reads + O(length / res) arithmetic. stride >= 2.
+  // `stop_above`: the evaluation may stop early and return any bound > stop_above (the bound
+  // grows block by block), since the caller only needs to know that it exceeds it.
+  float segmentCoarseLowerBound(const Vec2f& a_ne, const Vec2f& b_ne, float clearance_a_m,
+                                float clearance_b_m, std::int32_t stride,
+                                float stop_above = std::numeric_limits<float>::infinity()) const;
+
+  // Bounds on segmentCost from the clearances at the two ends (for the planner's pruning; no
+  // map access, O(1)). clearanceM is sqrt(2)-Lipschitz (bilinear interpolation of a 1-Lipschitz
+  // field), so along the segment clearance <= end clearance + sqrt(2) * distance from that end,
+  // which bounds the risk from below over each half (sdd.md, PLAN-05):
+  //   segmentCostLowerBound <= segmentCost (a bound on the midpoint sum itself, not only on the
+  //   exact integral; the risk part is taken at 99 % against float rounding).
+  //   segmentRiskFree true => every sample point has clearance >= radius + influence, so
+  //   segmentCost == length exactly.
+  float segmentCostLowerBound(float clearance_a_m, float clearance_b_m, float length_m) const;
+  bool segmentRiskFree(float clearance_a_m, float clearance_b_m, float length_m) const;
+
+  // Obstacle mask as the last refresh saw it (out-of-bounds reads false).
+  bool obstacleAt(const CellCoord& c) const {
+    return geometry_.inBounds(c) && obstacle_[static_cast<std::size_t>(geometry_.indexOf(c))] != 0;
+  }
+
+  static constexpr std::int32_t kMaxCostSamples = 4 * config::kMaxGridSideCells;
+
+ private:
+  float centreDistM(const CellCoord& c) const {
+    return dist_m_[static_cast<std::size_t>(geometry_.indexOf(c))];
+  }
+  float interpolatedCentreDistM(const Vec2f& p_ne) const;
+  float riskFromClearance(float clearance_m) const;
+  bool circleHitsObstacle(const Vec2f& p_ne, float radius_m) const;  // exact scan
+  bool capsuleHitsObstacle(const Vec2f& a_ne, const Vec2f& b_ne, float radius_m) const;
+
+  RiskParams params_{};
+  GridGeometry geometry_{};
+  bool ready_ = false;
+  bool have_grid_revision_ = false;
+  std::uint32_t grid_revision_ = 0;
+  std::uint32_t revision_ = 0;
+  // Per cell: distance from its centre to the nearest obstacle cell centre [m] (kFarM if none).
+  std::array<float, static_cast<std::size_t>(config::kMaxGridCells)> dist_m_{};
+  // Per cell: 1 if the cell was an obstacle at the last refresh.
+  std::array<std::uint8_t, static_cast<std::size_t>(config::kMaxGridCells)> obstacle_{};
+  // Scratch of the 1-D lower-envelope pass (one row or column at a time).
+  std::array<float, static_cast<std::size_t>(config::kMaxGridSideCells)> line_f_{};
+  std::array<float, static_cast<std::size_t>(config::kMaxGridSideCells)> line_d_{};
+  std::array<std::int32_t, static_cast<std::size_t>(config::kMaxGridSideCells)> env_v_{};
+  std::array<float, static_cast<std::size_t>(config::kMaxGridSideCells) + 1> env_z_{};
+};
+
+}  // namespace uvp

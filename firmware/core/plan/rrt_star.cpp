@@ -1,0 +1,712 @@
+#include "firmware/core/plan/rrt_star.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace uvp {
+
+namespace {
+
+constexpr float kE = 2.71828182845904523536f;
+// k_rrt* for d = 2: 2^(d+1) * e * (1 + 1/d).
+constexpr float kKrrtStar2d = 8.0f * kE * 1.5f;
+constexpr float kInfCost = std::numeric_limits<float>::infinity();
+
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+float clampF(float v, float lo, float hi) { return v < lo ? lo : (v > hi ? hi : v); }
+
+}  // namespace
+
+const char* describe(RrtStatus s) {
+  switch (s) {
+    case RrtStatus::ok: return "ok";
+    case RrtStatus::not_started: return "planner not started (call start() first)";
+    case RrtStatus::map_not_ready: return "risk map never refreshed";
+    case RrtStatus::bad_params: return "RRT* parameters out of range";
+    case RrtStatus::bad_input: return "start or goal not finite";
+    case RrtStatus::start_invalid: return "start state invalid on the risk map";
+    case RrtStatus::goal_invalid: return "goal state invalid on the risk map";
+    case RrtStatus::map_changed: return "risk map refreshed since start: call revalidate()";
+    case RrtStatus::pool_full: return "node pool full: tree no longer grows, best path kept";
+  }
+  return "invalid status";
+}
+
+RrtStatus RrtStar::setParams(const RrtParams& p) {
+  const bool finite = std::isfinite(p.steer_range_m) && std::isfinite(p.goal_bias) &&
+                      std::isfinite(p.goal_tolerance_m) && std::isfinite(p.rewire_factor) &&
+                      std::isfinite(p.path_bias) && std::isfinite(p.path_bias_radius_m);
+  if (!finite || p.steer_range_m <= 0.0f || p.goal_bias < 0.0f || p.goal_bias > 1.0f ||
+      p.goal_tolerance_m < 0.0f || p.rewire_factor < 1.0f || p.path_bias < 0.0f ||
+      p.path_bias > 1.0f || p.path_bias_radius_m <= 0.0f) {
+    return RrtStatus::bad_params;
+  }
+  // The neighbourhood must fit the scratch arrays at full pool.
+  const float k_max = std::ceil(p.rewire_factor * kKrrtStar2d *
+                                std::log(static_cast<float>(kCapacity)));
+  if (k_max > static_cast<float>(kMaxNeighbours)) return RrtStatus::bad_params;
+  params_ = p;
+  return RrtStatus::ok;
+}
+
+float RrtStar::bestCost() const { return has_best_ ? best_.cost : kInfCost; }
+
+void RrtStar::forgetSolution() {
+  has_best_ = false;
+  best_.clear();
+}
+
+std::uint32_t RrtStar::nextRandom() {
+  // xorshift64* (Vigna): fixed arithmetic, identical on every platform.
+  rng_ ^= rng_ >> 12;
+  rng_ ^= rng_ << 25;
+  rng_ ^= rng_ >> 27;
+  return static_cast<std::uint32_t>((rng_ * 0x2545F4914F6CDD1Dull) >> 32);
+}
+
+float RrtStar::uniform01() {
+  return static_cast<float>(nextRandom() >> 8) * (1.0f / 16777216.0f);
+}
+
+void RrtStar::resetTree(const RiskMap& map) {
+  const GridGeometry& g = map.geometry();
+  origin_ne_ = g.origin_ne;
+  size_ne_ = g.sizeM();
+  const float side = size_ne_.x() > size_ne_.y() ? size_ne_.x() : size_ne_.y();
+  bucket_m_ = side / static_cast<float>(kBucketSide);
+  buckets_north_ = static_cast<std::int32_t>(std::ceil(size_ne_.x() / bucket_m_));
+  buckets_east_ = static_cast<std::int32_t>(std::ceil(size_ne_.y() / bucket_m_));
+  if (buckets_north_ < 1) buckets_north_ = 1;
+  if (buckets_east_ < 1) buckets_east_ = 1;
+  if (buckets_north_ > kBucketSide) buckets_north_ = kBucketSide;
+  if (buckets_east_ > kBucketSide) buckets_east_ = kBucketSide;
+  for (Index& h : bucket_head_) h = kNone;
+  node_count_ = 0;
+  goal_node_ = kNone;
+  extracted_goal_cost_ = kInfCost;
+  map_revision_ = map.revision();
+}
+
+std::int32_t RrtStar::bucketOf(const Vec2f& p) const {
+  std::int32_t bn = static_cast<std::int32_t>(std::floor((p.x() - origin_ne_.x()) / bucket_m_));
+  std::int32_t be = static_cast<std::int32_t>(std::floor((p.y() - origin_ne_.y()) / bucket_m_));
+  bn = bn < 0 ? 0 : (bn >= buckets_north_ ? buckets_north_ - 1 : bn);
+  be = be < 0 ? 0 : (be >= buckets_east_ ? buckets_east_ - 1 : be);
+  return bn * kBucketSide + be;
+}
+
+void RrtStar::linkChild(Index parent, Index child) {
+  const std::size_t p = static_cast<std::size_t>(parent);
+  const std::size_t c = static_cast<std::size_t>(child);
+  parent_[c] = parent;
+  prev_sibling_[c] = kNone;
+  next_sibling_[c] = first_child_[p];
+  if (first_child_[p] != kNone) prev_sibling_[static_cast<std::size_t>(first_child_[p])] = child;
+  first_child_[p] = child;
+}
+
+void RrtStar::unlinkChild(Index child) {
+  const std::size_t c = static_cast<std::size_t>(child);
+  const Index parent = parent_[c];
+  if (parent == kNone) return;
+  const Index prev = prev_sibling_[c];
+  const Index next = next_sibling_[c];
+  if (prev != kNone) {
+    next_sibling_[static_cast<std::size_t>(prev)] = next;
+  } else {
+    first_child_[static_cast<std::size_t>(parent)] = next;
+  }
+  if (next != kNone) prev_sibling_[static_cast<std::size_t>(next)] = prev;
+  parent_[c] = kNone;
+  prev_sibling_[c] = kNone;
+  next_sibling_[c] = kNone;
+}
+
+RrtStar::Index RrtStar::addNode(const RiskMap& map, const Vec2f& p, Index parent, float inc_cost) {
+  if (node_count_ >= kCapacity) return kNone;
+  const Index i = static_cast<Index>(node_count_++);
+  const std::size_t u = static_cast<std::size_t>(i);
+  pos_[u] = p;
+  inc_[u] = inc_cost;
+  clear_[u] = map.clearanceM(p);
+  first_child_[u] = kNone;
+  next_sibling_[u] = kNone;
+  prev_sibling_[u] = kNone;
+  parent_[u] = kNone;
+  if (parent != kNone) {
+    cost_[u] = cost_[static_cast<std::size_t>(parent)] + inc_cost;
+    linkChild(parent, i);
+  } else {
+    cost_[u] = 0.0f;
+  }
+  const std::size_t b = static_cast<std::size_t>(bucketOf(p));
+  bucket_next_[u] = bucket_head_[b];
+  bucket_head_[b] = i;
+  return i;
+}
+
+void RrtStar::propagateCosts(Index root) {
+  // Explicit stack: every node is pushed at most once (it is a tree), so top < kCapacity.
+  std::size_t top = 0;
+  stack_[top++] = root;
+  while (top > 0) {
+    const Index u = stack_[--top];
+    const float cu = cost_[static_cast<std::size_t>(u)];
+    for (Index c = first_child_[static_cast<std::size_t>(u)]; c != kNone;
+         c = next_sibling_[static_cast<std::size_t>(c)]) {
+      cost_[static_cast<std::size_t>(c)] = cu + inc_[static_cast<std::size_t>(c)];
+      if (top < kCapacity) stack_[top++] = c;
+    }
+  }
+}
+
+RrtStar::Index RrtStar::nearest(const Vec2f& q) const {
+  const std::int32_t b = bucketOf(q);
+  const std::int32_t bn = b / kBucketSide;
+  const std::int32_t be = b % kBucketSide;
+  const std::int32_t max_ring = kBucketSide;
+  Index best = kNone;
+  float best_d2 = kInfCost;
+  for (std::int32_t ring = 0; ring <= max_ring; ++ring) {
+    if (best != kNone) {
+      const float gap = static_cast<float>(ring - 1) * bucket_m_;
+      if (gap > 0.0f && gap * gap >= best_d2) break;
+    }
+    const std::int32_t n0 = bn - ring;
+    const std::int32_t n1 = bn + ring;
+    const std::int32_t e0 = be - ring;
+    const std::int32_t e1 = be + ring;
+    if (n0 < 0 && e0 < 0 && n1 >= buckets_north_ && e1 >= buckets_east_ && ring > 0 &&
+        best != kNone) {
+      break;
+    }
+    for (std::int32_t i = n0; i <= n1; ++i) {
+      if (i < 0 || i >= buckets_north_) continue;
+      const bool edge_row = (i == n0 || i == n1);
+      const std::int32_t step = edge_row ? 1 : (e1 - e0 > 0 ? e1 - e0 : 1);
+      for (std::int32_t j = e0; j <= e1; j += step) {
+        if (j < 0 || j >= buckets_east_) continue;
+        for (Index k = bucket_head_[static_cast<std::size_t>(i * kBucketSide + j)]; k != kNone;
+             k = bucket_next_[static_cast<std::size_t>(k)]) {
+          const float d2 = (pos_[static_cast<std::size_t>(k)] - q).squaredNorm();
+          if (d2 < best_d2) {
+            best_d2 = d2;
+            best = k;
+          }
+        }
+      }
+    }
+  }
+  return best;
+}
+
+std::size_t RrtStar::nearestK(const Vec2f& q, std::size_t k) {
+  // Bounded max-heap of the k closest so far in nb_idx_/nb_d2_ (root = farthest).
+  std::size_t count = 0;
+  const std::int32_t b = bucketOf(q);
+  const std::int32_t bn = b / kBucketSide;
+  const std::int32_t be = b % kBucketSide;
+  for (std::int32_t ring = 0; ring <= kBucketSide; ++ring) {
+    if (count == k) {
+      const float gap = static_cast<float>(ring - 1) * bucket_m_;
+      if (gap > 0.0f && gap * gap >= nb_d2_[0]) break;
+    }
+    const std::int32_t n0 = bn - ring;
+    const std::int32_t n1 = bn + ring;
+    const std::int32_t e0 = be - ring;
+    const std::int32_t e1 = be + ring;
+    if (ring > 0 && n0 < 0 && e0 < 0 && n1 >= buckets_north_ && e1 >= buckets_east_) break;
+    for (std::int32_t i = n0; i <= n1; ++i) {
+      if (i < 0 || i >= buckets_north_) continue;
+      const bool edge_row = (i == n0 || i == n1);
+      const std::int32_t step = edge_row ? 1 : (e1 - e0 > 0 ? e1 - e0 : 1);
+      for (std::int32_t j = e0; j <= e1; j += step) {
+        if (j < 0 || j >= buckets_east_) continue;
+        for (Index n = bucket_head_[static_cast<std::size_t>(i * kBucketSide + j)]; n != kNone;
+             n = bucket_next_[static_cast<std::size_t>(n)]) {
+          const float d2 = (pos_[static_cast<std::size_t>(n)] - q).squaredNorm();
+          if (count < k) {
+            // Sift up.
+            std::size_t c = count++;
+            while (c > 0) {
+              const std::size_t p = (c - 1) / 2;
+              if (nb_d2_[p] >= d2) break;
+              nb_d2_[c] = nb_d2_[p];
+              nb_idx_[c] = nb_idx_[p];
+              c = p;
+            }
+            nb_d2_[c] = d2;
+            nb_idx_[c] = n;
+          } else if (d2 < nb_d2_[0]) {
+            // Replace the root, sift down.
+            std::size_t c = 0;
+            for (;;) {
+              const std::size_t l = 2 * c + 1;
+              if (l >= count) break;
+              std::size_t m = l;
+              if (l + 1 < count && nb_d2_[l + 1] > nb_d2_[l]) m = l + 1;
+              if (nb_d2_[m] <= d2) break;
+              nb_d2_[c] = nb_d2_[m];
+              nb_idx_[c] = nb_idx_[m];
+              c = m;
+            }
+            nb_d2_[c] = d2;
+            nb_idx_[c] = n;
+          }
+        }
+      }
+    }
+  }
+  return count;
+}
+
+Vec2f RrtStar::sample(const RiskMap& map) {
+  (void)map;
+  if (goal_node_ == kNone && uniform01() < params_.goal_bias) return goal_;
+  if (has_best_ && best_.points_ne.size() >= 2 && uniform01() < params_.path_bias) {
+    const std::size_t segs = best_.points_ne.size() - 1;
+    std::size_t i = static_cast<std::size_t>(uniform01() * static_cast<float>(segs));
+    if (i >= segs) i = segs - 1;
+    const Vec2f& a = best_.points_ne[i];
+    const Vec2f& b = best_.points_ne[i + 1];
+    const Vec2f on_path = a + uniform01() * (b - a);
+    Vec2f offset(0.0f, 0.0f);
+    for (int tries = 0; tries < 8; ++tries) {  // rejection sampling of the unit disc
+      const Vec2f u(2.0f * uniform01() - 1.0f, 2.0f * uniform01() - 1.0f);
+      if (u.squaredNorm() <= 1.0f) {
+        offset = u * params_.path_bias_radius_m;
+        break;
+      }
+    }
+    const Vec2f p = on_path + offset;
+    // Keep it inside the box (a hair inside the far edges, which are excluded).
+    const Vec2f hi = origin_ne_ + size_ne_ * 0.99999f;
+    return Vec2f(clampF(p.x(), origin_ne_.x(), hi.x()), clampF(p.y(), origin_ne_.y(), hi.y()));
+  }
+  return origin_ne_ + Vec2f(uniform01() * size_ne_.x(), uniform01() * size_ne_.y());
+}
+
+void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
+  const Vec2f x_rand = sample(map);
+  const Index near = nearest(x_rand);
+  if (near == kNone) return;
+  const Vec2f& p_near = pos_[static_cast<std::size_t>(near)];
+  const float d = (x_rand - p_near).norm();
+  if (!(d > 1.0e-6f)) return;  // duplicate state: nothing to add
+  const Vec2f x_new = d > params_.steer_range_m
+                          ? Vec2f(p_near + (x_rand - p_near) * (params_.steer_range_m / d))
+                          : x_rand;
+  if (!valid(map, p_near, x_new)) return;
+
+  // k-nearest neighbourhood of the new state (the tree before insertion).
+  std::size_t k = static_cast<std::size_t>(std::ceil(
+      params_.rewire_factor * kKrrtStar2d * std::log(static_cast<float>(node_count_ + 1))));
+  if (k > kMaxNeighbours) k = kMaxNeighbours;
+  if (k < 1) k = 1;
+  const std::size_t m = nearestK(x_new, k);
+
+  // Choose the parent: best-first over keys (lower bound cost + length, then exact cost + edge
+  // cost); the first element popped with an exact key and a valid motion is the cheapest valid.
+  std::size_t heap_size = 0;
+  auto heapPush = [&](std::size_t item) {
+    std::size_t c = heap_size++;
+    const float key = heap_key_[item];
+    while (c > 0) {
+      const std::size_t p = (c - 1) / 2;
+      if (heap_key_[heap_[p]] <= key) break;
+      heap_[c] = heap_[p];
+      c = p;
+    }
+    heap_[c] = static_cast<std::uint16_t>(item);
+  };
+  auto heapPop = [&]() -> std::size_t {
+    const std::size_t top = heap_[0];
+    const std::uint16_t last = heap_[--heap_size];
+    const float key = heap_key_[last];
+    std::size_t c = 0;
+    for (;;) {
+      const std::size_t l = 2 * c + 1;
+      if (l >= heap_size) break;
+      std::size_t s = l;
+      if (l + 1 < heap_size && heap_key_[heap_[l + 1]] < heap_key_[heap_[l]]) s = l + 1;
+      if (heap_key_[heap_[s]] >= key) break;
+      heap_[c] = heap_[s];
+      c = s;
+    }
+    if (heap_size > 0) heap_[c] = last;
+    return top;
+  };
+  // Keys are lower bounds of cost-to-come + edge cost: exact when the end clearances prove the
+  // edge risk-free, else the partial-integral bound (RiskMap::segmentPartialLowerBound), which
+  // tightens as the integral is evaluated piecewise and becomes exact at its end.
+  const float clear_new = map.clearanceM(x_new);
+  for (std::size_t i = 0; i < m; ++i) {
+    const std::size_t node = static_cast<std::size_t>(nb_idx_[i]);
+    const float len = std::sqrt(nb_d2_[i]);
+    nb_valid_[i] = (nb_idx_[i] == near) ? 1 : 0;
+    if (map.segmentRiskFree(clear_[node], clear_new, len)) {
+      nb_inc_[i] = len;  // == segmentCost bit for bit: all risk samples are 0
+      nb_exact_[i] = true;
+      ++stats_.cost_pruned;
+      nb_bound_[i] = len;
+    } else {
+      nb_exact_[i] = false;
+      nb_bound_[i] = len;  // level 0: cost >= length; the clearance bound later
+    }
+    heap_key_[i] = cost_[node] + nb_bound_[i];
+    heapPush(i);
+  }
+  // Tightens neighbour i's key while it stays <= `until`: end-clearance bound -> coarse bound
+  // (long segments) -> the exact integral, evaluated by chunks; the key is the best bound known
+  // (max of the coarse and the partial-integral bound) and exact at the end.
+  const float coarse_min_d2 = kCoarseMinStrides * kCoarseMinStrides *
+                              (static_cast<float>(kCoarseStride) * 0.5f * map.geometry().resolution_m) *
+                              (static_cast<float>(kCoarseStride) * 0.5f * map.geometry().resolution_m);
+  // Works on the edge-cost bound nb_bound_ (`until` is an edge cost too): the costs-to-come of
+  // neighbours can drop during rewiring, so keys are rebuilt from the bound when needed.
+  auto refine = [&](std::size_t i, float until) {
+    const std::size_t node = static_cast<std::size_t>(nb_idx_[i]);
+    if (nb_level_[i] == 0) {
+      nb_level_[i] = 1;
+      nb_bound_[i] = map.segmentCostLowerBound(clear_[node], clear_new, std::sqrt(nb_d2_[i]));
+      if (nb_bound_[i] > until) return;
+    }
+    if (nb_level_[i] == 1) {
+      nb_level_[i] = 2;
+      if (nb_d2_[i] > coarse_min_d2) {
+        const float coarse = map.segmentCoarseLowerBound(pos_[node], x_new, clear_[node],
+                                                         clear_new, kCoarseStride, until);
+        if (coarse > nb_bound_[i]) nb_bound_[i] = coarse;
+        stats_.cost_samples +=
+            static_cast<std::uint64_t>(std::sqrt(nb_d2_[i]) / (0.5f * map.geometry().resolution_m)) /
+                kCoarseStride + 1;
+        if (nb_bound_[i] > until) return;
+      }
+    }
+    if (nb_level_[i] == 2) {
+      nb_level_[i] = 3;
+      map.beginSegment(nb_int_[i], pos_[node], x_new, clear_[node], clear_new);
+    }
+    const float floor_bound = nb_bound_[i];  // bound so far (bounds only ever rise)
+    SegmentIntegral& seg = nb_int_[i];
+    for (std::int32_t guard = 0; guard <= RiskMap::kMaxCostSamples && !seg.done(); ++guard) {
+      const std::int32_t before = seg.i;
+      (void)map.advanceSegment(seg, kIntegralChunk);
+      stats_.cost_samples += static_cast<std::uint64_t>(seg.i - before);
+      if (seg.done()) break;
+      const float partial = map.segmentPartialLowerBound(seg);
+      nb_bound_[i] = partial > floor_bound ? partial : floor_bound;
+      if (nb_bound_[i] > until) return;
+    }
+    nb_exact_[i] = true;
+    nb_inc_[i] = map.segmentValue(seg);
+    ++stats_.cost_evaluations;
+    nb_bound_[i] = nb_inc_[i];
+  };
+  for (std::size_t i = 0; i < m; ++i) nb_level_[i] = nb_exact_[i] ? 3 : 0;
+  if (!params_.bound_pruning) {
+    // Reference mode: every neighbour's edge cost exactly, then the same selection.
+    heap_size = 0;
+    for (std::size_t i = 0; i < m; ++i) {
+      if (!nb_exact_[i]) {
+        const std::size_t node = static_cast<std::size_t>(nb_idx_[i]);
+        nb_inc_[i] = cost(map, pos_[node], x_new);
+        nb_exact_[i] = true;
+        nb_level_[i] = 3;
+        nb_bound_[i] = nb_inc_[i];
+        heap_key_[i] = cost_[node] + nb_inc_[i];
+      }
+      heapPush(i);
+    }
+  }
+  Index parent = kNone;
+  float parent_inc = 0.0f;
+  const std::size_t max_pops = m * static_cast<std::size_t>(RiskMap::kMaxCostSamples / kIntegralChunk + 4);
+  for (std::size_t guard = 0; guard < max_pops && heap_size > 0; ++guard) {
+    const std::size_t i = heapPop();
+    const std::size_t node = static_cast<std::size_t>(nb_idx_[i]);
+    if (!nb_exact_[i]) {
+      refine(i, heap_size > 0 ? heap_key_[heap_[0]] - cost_[node] : kInfCost);
+      heap_key_[i] = cost_[node] + nb_bound_[i];
+      heapPush(i);
+      continue;
+    }
+    if (nb_valid_[i] == 0) nb_valid_[i] = valid(map, pos_[node], x_new) ? 1 : -1;
+    if (nb_valid_[i] == 1) {
+      parent = nb_idx_[i];
+      parent_inc = nb_inc_[i];
+      break;
+    }
+  }
+  if (parent == kNone) {  // cannot happen (the nearest is valid); be defined anyway
+    parent = near;
+    parent_inc = cost(map, p_near, x_new);
+  }
+  const Index added = addNode(map, x_new, parent, parent_inc);
+  if (added == kNone) return;
+  ++slice.nodes_added;
+  const float c_new = cost_[static_cast<std::size_t>(added)];
+
+  // Rewire: a neighbour whose cost-to-come gets strictly lower through the new node. The edge
+  // cost is the neighbour -> new integral (symmetric objective, as OMPL assumes too). Bounds are
+  // tightened only while they leave the improvement possible.
+  for (std::size_t i = 0; i < m; ++i) {
+    const Index nb = nb_idx_[i];
+    if (nb == parent) continue;
+    const std::size_t node = static_cast<std::size_t>(nb);
+    bool pruned = false;
+    // Prune as soon as c_new + bound >= cost(node).
+    const float until = cost_[node] - c_new;
+    for (int pass = 0; pass < 4 && !nb_exact_[i]; ++pass) {
+      if (nb_bound_[i] >= until) {
+        pruned = true;
+        break;
+      }
+      const std::uint64_t before = stats_.cost_samples;
+      refine(i, until);
+      stats_.rewire_cost_samples += stats_.cost_samples - before;
+      if (nb_exact_[i]) ++stats_.rewire_cost_evaluations;
+    }
+    if (pruned) {
+      ++stats_.cost_pruned;
+      continue;
+    }
+    if (c_new + nb_inc_[i] >= cost_[node]) continue;
+    if (nb_valid_[i] == 0) nb_valid_[i] = valid(map, x_new, pos_[node]) ? 1 : -1;
+    if (nb_valid_[i] != 1) continue;
+    unlinkChild(nb);
+    inc_[node] = nb_inc_[i];
+    cost_[node] = c_new + nb_inc_[i];
+    linkChild(added, nb);
+    propagateCosts(nb);
+    ++stats_.rewires;
+  }
+
+  if (goal_node_ == kNone && (x_new - goal_).norm() <= params_.goal_tolerance_m) {
+    goal_node_ = added;
+  }
+}
+
+bool RrtStar::updateBest(const RiskMap& map) {
+  if (goal_node_ == kNone) return false;
+  const float tree_cost = cost_[static_cast<std::size_t>(goal_node_)];
+  if (!(tree_cost < extracted_goal_cost_)) return false;
+  extracted_goal_cost_ = tree_cost;
+  if (has_best_ && !(tree_cost < best_.cost) && !params_.shortcut) return false;
+  // Chain of nodes root -> goal (bounded by the node count: a tree has no cycle).
+  std::size_t len = 0;
+  for (Index n = goal_node_; n != kNone && len < node_count_; n = parent_[static_cast<std::size_t>(n)]) {
+    chain_[len++] = n;
+  }
+  for (std::size_t i = 0; i < len / 2; ++i) {
+    const Index t = chain_[i];
+    chain_[i] = chain_[len - 1 - i];
+    chain_[len - 1 - i] = t;
+  }
+  // Shortcut: from waypoint i jump to the farthest j within the window whose direct segment is
+  // valid and cheaper than the chain i..j.
+  candidate_.clear();
+  float total = 0.0f;
+  bool fits = candidate_.points_ne.push_back(pos_[static_cast<std::size_t>(chain_[0])]);
+  std::size_t i = 0;
+  for (std::size_t guard = 0; guard < len && i + 1 < len && fits; ++guard) {
+    std::size_t next = i + 1;
+    const std::size_t ci = static_cast<std::size_t>(chain_[i]);
+    float next_cost = inc_[static_cast<std::size_t>(chain_[i + 1])];
+    if (params_.shortcut) {
+      const std::size_t j_max = i + kShortcutWindow < len - 1 ? i + kShortcutWindow : len - 1;
+      for (std::size_t j = j_max; j >= i + 2; --j) {
+        const std::size_t cj = static_cast<std::size_t>(chain_[j]);
+        const float chain_cost = cost_[cj] - cost_[ci];
+        if ((pos_[cj] - pos_[ci]).norm() >= chain_cost) continue;
+        const float direct = cost(map, pos_[ci], pos_[cj]);
+        if (!(direct < chain_cost)) continue;
+        if (!valid(map, pos_[ci], pos_[cj])) continue;
+        next = j;
+        next_cost = direct;
+        break;
+      }
+    }
+    total += next_cost;
+    fits = candidate_.points_ne.push_back(pos_[static_cast<std::size_t>(chain_[next])]);
+    i = next;
+  }
+  if (!fits) {
+    ++path_overflows_;
+    return false;
+  }
+  candidate_.cost = total;
+  if (has_best_ && !(candidate_.cost < best_.cost)) return false;
+  best_ = candidate_;
+  has_best_ = true;
+  return true;
+}
+
+bool RrtStar::seedWithPath(const RiskMap& map, const Path& previous) {
+  const std::size_t n = previous.points_ne.size();
+  if (n < 1) return false;
+  if ((previous.points_ne[n - 1] - goal_).norm() > params_.goal_tolerance_m) return false;
+  // Tail costs and validity of the previous path on the current map.
+  for (std::size_t i = 1; i < n; ++i) {
+    if (!valid(map, previous.points_ne[i - 1], previous.points_ne[i])) return false;
+  }
+  // Join: cheapest valid connection start -> waypoint j, then the path from j on.
+  std::size_t best_j = n;
+  float best_total = kInfCost;
+  float tail = 0.0f;  // cost from waypoint j to the end, built backwards
+  for (std::size_t jj = n; jj-- > 0;) {
+    if (jj + 1 < n) tail += cost(map, previous.points_ne[jj], previous.points_ne[jj + 1]);
+    const Vec2f& pj = previous.points_ne[jj];
+    const bool same = (pj - start_).norm() <= 1.0e-6f;
+    if (!same && !valid(map, start_, pj)) continue;
+    const float total = (same ? 0.0f : cost(map, start_, pj)) + tail;
+    if (total < best_total) {
+      best_total = total;
+      best_j = jj;
+    }
+  }
+  if (best_j >= n) return false;
+  candidate_.clear();
+  bool fits = candidate_.points_ne.push_back(start_);
+  Index prev = 0;  // root
+  float total = 0.0f;
+  for (std::size_t j = best_j; j < n && fits; ++j) {
+    const Vec2f& p = previous.points_ne[j];
+    const Vec2f& from = pos_[static_cast<std::size_t>(prev)];
+    if ((p - from).norm() <= 1.0e-6f) continue;  // the waypoint is the start itself
+    const float inc = cost(map, from, p);
+    const Index node = addNode(map, p, prev, inc);
+    if (node == kNone) return false;
+    total += inc;
+    fits = candidate_.points_ne.push_back(p);
+    prev = node;
+  }
+  if (!fits) return false;
+  goal_node_ = prev;
+  candidate_.cost = total;
+  best_ = candidate_;
+  has_best_ = true;
+  extracted_goal_cost_ = cost_[static_cast<std::size_t>(prev)];
+  return true;
+}
+
+RrtStatus RrtStar::start(const RiskMap& map, const Vec2f& start_ne, const Vec2f& goal_ne,
+                         std::uint32_t seed) {
+  started_ = false;
+  if (!map.ready()) return RrtStatus::map_not_ready;
+  if (!isFinite(start_ne) || !isFinite(goal_ne)) return RrtStatus::bad_input;
+  if (!map.stateValid(start_ne)) return RrtStatus::start_invalid;
+  if (!map.stateValid(goal_ne)) return RrtStatus::goal_invalid;
+  const bool same_goal = has_best_ && (goal_ne - goal_).norm() <= params_.goal_tolerance_m;
+  start_ = start_ne;
+  goal_ = goal_ne;
+  rng_ = splitmix64(static_cast<std::uint64_t>(seed));
+  if (rng_ == 0) rng_ = 1;
+  iterations_done_ = 0;
+  stats_ = RrtStats{};
+  resetTree(map);
+  const Index root = addNode(map, start_, kNone, 0.0f);
+  (void)root;  // the pool is empty: cannot fail
+  bool seeded = false;
+  if (same_goal) {
+    const Path previous = best_;  // copy on the stack (fixed size), seedWithPath rewrites best_
+    seeded = seedWithPath(map, previous);
+  }
+  if (!seeded) {
+    forgetSolution();
+    resetTree(map);
+    (void)addNode(map, start_, kNone, 0.0f);
+    if ((start_ - goal_).norm() <= params_.goal_tolerance_m) {
+      goal_node_ = 0;
+      best_.clear();
+      (void)best_.points_ne.push_back(start_);
+      best_.cost = 0.0f;
+      has_best_ = true;
+      extracted_goal_cost_ = 0.0f;
+    }
+  }
+  started_ = true;
+  return RrtStatus::ok;
+}
+
+RrtSlice RrtStar::iterate(const RiskMap& map, std::uint32_t iterations) {
+  RrtSlice slice;
+  if (!started_) {
+    slice.status = RrtStatus::not_started;
+    return slice;
+  }
+  if (map.revision() != map_revision_) {
+    slice.status = RrtStatus::map_changed;
+    return slice;
+  }
+  for (std::uint32_t it = 0; it < iterations; ++it) {
+    if (node_count_ >= kCapacity) {
+      slice.status = RrtStatus::pool_full;
+      break;
+    }
+    step(map, slice);
+    ++slice.iterations;
+  }
+  iterations_done_ += slice.iterations;
+  slice.improved = updateBest(map);
+  if (node_count_ >= kCapacity) slice.status = RrtStatus::pool_full;
+  return slice;
+}
+
+RrtStatus RrtStar::revalidate(const RiskMap& map, bool& path_kept) {
+  path_kept = false;
+  if (!started_) return RrtStatus::not_started;
+  if (!map.ready()) return RrtStatus::map_not_ready;
+  // The fresh tree continues the random sequence: deterministic for a given call sequence.
+  const std::uint32_t seed = nextRandom();
+  const Vec2f s = start_;
+  const Vec2f g = goal_;
+  const RrtStatus st = start(map, s, g, seed);
+  if (st != RrtStatus::ok) {
+    forgetSolution();
+    return st;
+  }
+  path_kept = has_best_;
+  return RrtStatus::ok;
+}
+
+bool RrtStar::invariantsHold(const RiskMap& map) const {
+  if (node_count_ == 0) return true;
+  if (parent_[0] != kNone) return false;
+  for (std::size_t i = 1; i < node_count_; ++i) {
+    const Index p = parent_[i];
+    if (p < 0 || static_cast<std::size_t>(p) >= node_count_) return false;
+    // Reaches the root without a cycle.
+    std::size_t depth = 0;
+    Index n = static_cast<Index>(i);
+    while (n != 0 && depth <= node_count_) {
+      n = parent_[static_cast<std::size_t>(n)];
+      if (n == kNone) return false;
+      ++depth;
+    }
+    if (n != 0) return false;
+    // Listed among the parent's children.
+    bool listed = false;
+    std::size_t guard = 0;
+    for (Index c = first_child_[static_cast<std::size_t>(p)]; c != kNone && guard <= node_count_;
+         c = next_sibling_[static_cast<std::size_t>(c)], ++guard) {
+      if (c == static_cast<Index>(i)) listed = true;
+      if (parent_[static_cast<std::size_t>(c)] != p) return false;
+    }
+    if (!listed) return false;
+    const float expect = cost_[static_cast<std::size_t>(p)] + inc_[i];
+    if (std::fabs(expect - cost_[i]) > 1.0e-4f * (1.0f + std::fabs(expect))) return false;
+    const float seg = map.segmentCost(pos_[static_cast<std::size_t>(p)], pos_[i]);
+    if (std::fabs(seg - inc_[i]) > 1.0e-3f * (1.0f + seg)) return false;
+    if (!map.motionValid(pos_[static_cast<std::size_t>(p)], pos_[i])) return false;
+  }
+  return true;
+}
+
+}  // namespace uvp

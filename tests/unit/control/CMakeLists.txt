@@ -1,0 +1,1 @@
+uvp_add_unit_test(test_control test_los_controller.cpp LIBS uvp_control)

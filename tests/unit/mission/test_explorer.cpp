@@ -1,0 +1,188 @@
+// Explorer (MIS-xx in firmware/core/mission/sdd.md): the method's loop on a synthetic scene, a
+// straight wall seen by an ideal sonar, stepped open-loop with a kinematic vehicle.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "firmware/core/mission/explorer.hpp"
+#include "tests/support/alloc_guard.hpp"
+
+using namespace uvp;
+
+namespace {
+
+Explorer g_explorer;  // static storage, as on the vehicle
+
+MissionSpec wallSpec() {
+  MissionSpec spec;
+  spec.box_origin_ne = Vec2f(-20.0f, -20.0f);
+  spec.box_size_ne = Vec2f(40.0f, 40.0f);
+  spec.resolution_m = 0.5f;
+  spec.depth_m = 1.5f;
+  spec.camera.side = CameraSide::right;
+  spec.seed = 7;
+  return spec;
+}
+
+// Ideal profiling sonar against a rectangular block [n0, n1] x [e0, e1] (slab intersection).
+struct Block {
+  float n0, n1, e0, e1;
+  // Distance from p to the block (0 inside).
+  float distance(const Vec2f& p) const {
+    const float dn = std::max({n0 - p.x(), 0.0f, p.x() - n1});
+    const float de = std::max({e0 - p.y(), 0.0f, p.y() - e1});
+    return std::hypot(dn, de);
+  }
+  // Range along dir from p to the block, or a negative value when missed.
+  float raycast(const Vec2f& p, const Vec2f& dir) const {
+    float t0 = 0.0f, t1 = 1e9f;
+    const float lo[2] = {n0, e0}, hi[2] = {n1, e1};
+    for (int a = 0; a < 2; ++a) {
+      if (std::fabs(dir[a]) < 1e-9f) {
+        if (p[a] < lo[a] || p[a] > hi[a]) return -1.0f;
+        continue;
+      }
+      float ta = (lo[a] - p[a]) / dir[a], tb = (hi[a] - p[a]) / dir[a];
+      if (ta > tb) std::swap(ta, tb);
+      t0 = std::max(t0, ta);
+      t1 = std::min(t1, tb);
+      if (t0 > t1) return -1.0f;
+    }
+    return t0;
+  }
+};
+
+Beam idealBeam(const NavState& nav, float head_bearing_rad, const Block& block, TimeUs t) {
+  Beam b;
+  b.ping_time_us = t;
+  b.pose = nav;
+  b.head_bearing_rad = head_bearing_rad;
+  b.intensity = 200;
+  const float r = block.raycast(Vec2f(nav.north_m, nav.east_m),
+                                headingVector(nav.yaw_rad + head_bearing_rad));
+  b.detected = r > 0.5f && r < 19.0f;
+  b.range_m = b.detected ? r : 0.0f;
+  return b;
+}
+
+struct Kinematic {
+  NavState nav;
+  void apply(const ExplorerOutput& o, float dt) {
+    const float max_turn = degToRad(20.0f) * dt;
+    const float err = wrapPi(o.heading_rad - nav.yaw_rad);
+    nav.yaw_rad = wrapPi(nav.yaw_rad + std::max(-max_turn, std::min(max_turn, err)));
+    nav.north_m += o.surge_mps * std::cos(nav.yaw_rad) * dt;
+    nav.east_m += o.surge_mps * std::sin(nav.yaw_rad) * dt;
+  }
+};
+
+}  // namespace
+
+TEST_CASE("MIS-01 a bad mission spec is refused with a reason", "[mission]") {
+  GridConfigError ge;
+  MissionSpec spec = wallSpec();
+  spec.depth_m = -1.0f;
+  REQUIRE(g_explorer.configure(spec, ge) == ExplorerError::bad_depth);
+  spec = wallSpec();
+  spec.resolution_m = 0.0f;
+  REQUIRE(g_explorer.configure(spec, ge) == ExplorerError::bad_box);
+  REQUIRE(ge == GridConfigError::resolution_not_positive);
+  spec = wallSpec();
+  spec.box_size_ne = Vec2f(600.0f, 600.0f);
+  REQUIRE(g_explorer.configure(spec, ge) == ExplorerError::bad_box);
+  REQUIRE(ge == GridConfigError::exceeds_side_capacity);
+  spec = wallSpec();
+  spec.sonar.min_range_m = 30.0f;
+  REQUIRE(g_explorer.configure(spec, ge) == ExplorerError::bad_sonar);
+  spec = wallSpec();
+  spec.vehicle.max_speed_mps = std::nanf("");
+  REQUIRE(g_explorer.configure(spec, ge) == ExplorerError::bad_vehicle);
+  REQUIRE(std::string(describe(ExplorerError::bad_sonar)).find("sonar") != std::string::npos);
+}
+
+TEST_CASE("MIS-02 MIS-03 block scene: scan, choose a viewpoint, fly to it, bounded outputs, no heap",
+          "[mission]") {
+  GridConfigError ge;
+  REQUIRE(g_explorer.configure(wallSpec(), ge) == ExplorerError::ok);
+  Kinematic v;
+  v.nav.north_m = -5.0f;
+  v.nav.east_m = 0.0f;
+  v.nav.depth_m = 1.5f;
+  const Block block{6.0f, 8.0f, -8.0f, 8.0f};
+  const TimeUs tick_us = 100000;
+  float head = -degToRad(60.0f);
+  float head_dir = 1.0f;
+  bool saw_target = false;
+  bool moved = false;
+  ExplorerOutput out;
+  std::uint64_t allocations = 0;
+  float min_wall_gap = 1e9f;
+  for (int k = 0; k < 3000; ++k) {
+    const TimeUs now = k * tick_us;
+    v.nav.time_us = now;
+    const test::AllocationGuard guard;
+    for (int b = 0; b < 3; ++b) {  // ~30 beams/s
+      g_explorer.addBeam(idealBeam(v.nav, head, block, now));
+      head += head_dir * degToRad(1.8f);
+      if (std::fabs(head) > degToRad(60.0f)) head_dir = -head_dir;
+    }
+    g_explorer.step(now, v.nav, 100, out);
+    if (k > 50) allocations += guard.allocations();  // steady state
+    REQUIRE(out.surge_mps >= 0.0f);
+    REQUIRE(out.surge_mps <= 0.4f + 1e-6f);
+    REQUIRE(std::fabs(out.sonar_sector_centre_rad) <= degToRad(60.0f) + 1e-4f);
+    REQUIRE(out.depth_m == Approx(1.5f));
+    if (out.has_target && out.phase == ExplorerPhase::inspecting) saw_target = true;
+    if (out.surge_mps > 0.05f) moved = true;
+    min_wall_gap = std::min(min_wall_gap, block.distance(Vec2f(v.nav.north_m, v.nav.east_m)));
+    v.apply(out, 0.1f);
+  }
+  const ExplorerCounters& c = g_explorer.counters();
+  INFO("chosen " << c.targets_chosen << " reached " << c.targets_reached << " unreachable "
+                 << c.targets_unreachable << " flown " << c.paths_flown << " invalidated "
+                 << c.paths_invalidated << " escapes " << c.start_escapes << " planner errors "
+                 << c.planner_errors << " viewpoints " << g_explorer.viewpoints().size()
+                 << " pos " << v.nav.north_m << "," << v.nav.east_m);
+  REQUIRE(allocations == 0);
+  REQUIRE(saw_target);
+  REQUIRE(moved);
+  REQUIRE(c.targets_chosen >= 3);
+  REQUIRE(g_explorer.counters().camera_frames > 100);
+  // The vehicle circle (0.8 m) never touched the wall.
+  REQUIRE(min_wall_gap > 0.8f);
+  // The camera marked part of the wall as viewed.
+  int viewed = 0;
+  const Grid& g = g_explorer.grid();
+  for (std::int32_t i = 0; i < g.geometry().cellCount(); ++i) {
+    if (g.cell(i).label == CellLabel::viewed) ++viewed;
+  }
+  REQUIRE(viewed > 10);
+}
+
+TEST_CASE("MIS-04 nothing in the box: search to the centre, then complete", "[mission]") {
+  GridConfigError ge;
+  REQUIRE(g_explorer.configure(wallSpec(), ge) == ExplorerError::ok);
+  Kinematic v;
+  v.nav.north_m = -10.0f;
+  v.nav.depth_m = 1.5f;
+  ExplorerOutput out;
+  float head = 0.0f;
+  bool complete = false;
+  for (int k = 0; k < 6000 && !complete; ++k) {
+    const TimeUs now = k * 100000;
+    v.nav.time_us = now;
+    const Block far_away{1000.0f, 1001.0f, 0.0f, 1.0f};  // out of range: no detections
+    Beam b = idealBeam(v.nav, head, far_away, now);
+    g_explorer.addBeam(b);
+    head = wrapPi(head + degToRad(1.8f));
+    g_explorer.step(now, v.nav, 100, out);
+    complete = out.phase == ExplorerPhase::complete;
+    v.apply(out, 0.1f);
+  }
+  REQUIRE(complete);
+  REQUIRE(out.structures_total == 0);
+  // It went to the centre of the box before giving up.
+  REQUIRE(std::hypot(v.nav.north_m, v.nav.east_m) < 2.0f);
+}

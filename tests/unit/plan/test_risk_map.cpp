@@ -1,0 +1,301 @@
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <string>
+
+#include "firmware/core/plan/risk_map.hpp"
+#include "tests/support/alloc_guard.hpp"
+#include "tests/unit/plan/plan_test_maps.hpp"
+
+using uvp::CellCoord;
+using uvp::CellLabel;
+using uvp::Grid;
+using uvp::RiskMap;
+using uvp::RiskMapError;
+using uvp::RiskParams;
+using uvp::Vec2f;
+using uvp::test::bruteClearance;
+using uvp::test::fillRect;
+using uvp::test::makeBox;
+using uvp::test::TestRng;
+
+namespace {
+Grid g_grid;    // static storage, as on the vehicle
+RiskMap g_risk;
+
+void randomObstacles(Grid& grid, TestRng& rng, int count) {
+  const auto& g = grid.geometry();
+  for (int i = 0; i < count; ++i) {
+    const CellCoord c{static_cast<std::int32_t>(rng.next() % static_cast<std::uint32_t>(g.cells_north)),
+                      static_cast<std::int32_t>(rng.next() % static_cast<std::uint32_t>(g.cells_east))};
+    grid.setLabel(c, (rng.next() & 1u) ? CellLabel::occupied : CellLabel::viewed);
+  }
+}
+}  // namespace
+
+TEST_CASE("PLAN-01 distance transform is exact at cell centres", "[plan][risk][PLAN-01]") {
+  REQUIRE(makeBox(g_grid, Vec2f(-10, 5), Vec2f(23, 31), 0.5f));
+  TestRng rng;
+  randomObstacles(g_grid, rng, 25);
+  // Unseen, occluded, occplane and empty cells are not obstacles.
+  g_grid.setLabel(CellCoord{3, 3}, CellLabel::occluded);
+  g_grid.setLabel(CellCoord{4, 4}, CellLabel::occplane);
+  g_grid.setLabel(CellCoord{5, 5}, CellLabel::empty);
+  REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+  const auto& g = g_grid.geometry();
+  for (std::int32_t n = 0; n < g.cells_north; ++n) {
+    for (std::int32_t e = 0; e < g.cells_east; ++e) {
+      const Vec2f c = g.centreOf(CellCoord{n, e});
+      // Brute force centre-to-centre distance.
+      float best = 1e9f;
+      for (std::int32_t i = 0; i < g.cells_north; ++i) {
+        for (std::int32_t j = 0; j < g.cells_east; ++j) {
+          if (!uvp::isObstacle(g_grid.label(CellCoord{i, j}))) continue;
+          const float d = (g.centreOf(CellCoord{i, j}) - c).norm();
+          if (d < best) best = d;
+        }
+      }
+      const float expect = best - 0.25f > 0.0f ? best - 0.25f : 0.0f;
+      REQUIRE(g_risk.clearanceM(c) == Approx(expect).margin(1e-4));
+    }
+  }
+}
+
+TEST_CASE("PLAN-01 clearance is within one cell of the true distance anywhere", "[plan][risk][PLAN-01]") {
+  REQUIRE(makeBox(g_grid, Vec2f(0, 0), Vec2f(20, 20), 0.5f));
+  TestRng rng;
+  rng.s = 777u;
+  randomObstacles(g_grid, rng, 15);
+  REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+  float worst = 0.0f;
+  for (int i = 0; i < 3000; ++i) {
+    const Vec2f p(rng.uniform(0.0f, 19.99f), rng.uniform(0.0f, 19.99f));
+    const float err = std::fabs(g_risk.clearanceM(p) - bruteClearance(g_grid, p));
+    if (err > worst) worst = err;
+  }
+  CAPTURE(worst);
+  REQUIRE(worst <= 0.5f);
+}
+
+TEST_CASE("PLAN-01 an empty box is far from everything; unknown cells are free", "[plan][risk][PLAN-01][PLAN-02]") {
+  REQUIRE(makeBox(g_grid, Vec2f(0, 0), Vec2f(10, 10), 0.5f));
+  fillRect(g_grid, Vec2f(2, 2), Vec2f(8, 8), CellLabel::occluded);
+  fillRect(g_grid, Vec2f(4, 4), Vec2f(5, 5), CellLabel::occplane);
+  REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+  REQUIRE(g_risk.clearanceM(Vec2f(5, 5)) > 1000.0f);
+  REQUIRE(g_risk.risk(Vec2f(5, 5)) == 0.0f);
+  REQUIRE(g_risk.stateValid(Vec2f(5, 5)));
+  REQUIRE(g_risk.motionValid(Vec2f(0.5f, 0.5f), Vec2f(9.5f, 9.5f)));
+  REQUIRE(g_risk.segmentCost(Vec2f(1, 1), Vec2f(4, 5)) == Approx(5.0f).epsilon(1e-5));
+}
+
+TEST_CASE("PLAN-02 risk is 1 at contact, falls with distance and is 0 beyond the influence", "[plan][risk][PLAN-02]") {
+  REQUIRE(makeBox(g_grid, Vec2f(0, 0), Vec2f(20, 20), 0.5f));
+  fillRect(g_grid, Vec2f(0, 9.6f), Vec2f(20, 10.4f), CellLabel::occupied);  // east [9.5, 10.5]
+  RiskParams p;
+  p.risk_gain = 5.0f;
+  p.influence_m = 3.0f;
+  p.vehicle_radius_m = 0.8f;
+  REQUIRE(g_risk.setParams(p) == RiskMapError::ok);
+  REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+  // Wall occupies east [9.5, 10.5]; hull gap = (east - 10.5) - 0.8.
+  REQUIRE(g_risk.risk(Vec2f(10, 10.75f)) == 1.0f);
+  float previous = 2.0f;
+  for (float east = 11.5f; east < 18.0f; east += 0.25f) {
+    const float r = g_risk.risk(Vec2f(10, east));
+    REQUIRE(r <= previous);
+    REQUIRE(r >= 0.0f);
+    previous = r;
+  }
+  REQUIRE(g_risk.risk(Vec2f(10, 11.8f)) > 0.3f);
+  REQUIRE(g_risk.risk(Vec2f(10, 10.5f + 0.8f + 3.0f + 0.3f)) == 0.0f);
+  REQUIRE(g_risk.risk(Vec2f(10, 19.0f)) == 0.0f);
+  REQUIRE(g_risk.risk(Vec2f(-5, 5)) == 1.0f);  // outside the box
+}
+
+TEST_CASE("PLAN-03 stateValid matches the closed-square / closed-disc definition", "[plan][risk][PLAN-03]") {
+  REQUIRE(makeBox(g_grid, Vec2f(0, 0), Vec2f(15, 15), 0.5f));
+  TestRng rng;
+  rng.s = 99u;
+  randomObstacles(g_grid, rng, 20);
+  RiskParams p;
+  p.vehicle_radius_m = 0.8f;
+  REQUIRE(g_risk.setParams(p) == RiskMapError::ok);
+  REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+  int valid = 0;
+  int invalid = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const Vec2f q(rng.uniform(0.0f, 14.999f), rng.uniform(0.0f, 14.999f));
+    const float d = bruteClearance(g_grid, q);
+    if (std::fabs(d - 0.8f) < 1e-4f) continue;  // float boundary
+    const bool expect = d > 0.8f;
+    REQUIRE(g_risk.stateValid(q) == expect);
+    (expect ? valid : invalid)++;
+  }
+  REQUIRE(valid > 1000);
+  REQUIRE(invalid > 1000);
+  REQUIRE_FALSE(g_risk.stateValid(Vec2f(-0.1f, 3)));  // outside the box
+  REQUIRE_FALSE(g_risk.stateValid(Vec2f(std::nanf(""), 3)));
+}
+
+TEST_CASE("PLAN-04 motions cannot slip through a diagonal gap", "[plan][risk][PLAN-04]") {
+  REQUIRE(makeBox(g_grid, Vec2f(0, 0), Vec2f(10, 10), 0.5f));
+  // Two cells sharing only the corner (5, 5).
+  g_grid.setLabel(CellCoord{9, 9}, CellLabel::occupied);    // [4.5,5] x [4.5,5]
+  g_grid.setLabel(CellCoord{10, 10}, CellLabel::occupied);  // [5,5.5] x [5,5.5]
+  for (float radius : {0.0f, 0.05f, 0.3f}) {
+    RiskParams p;
+    p.vehicle_radius_m = radius;
+    REQUIRE(g_risk.setParams(p) == RiskMapError::ok);
+    REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+    // From the free quadrant north-west of the corner to the one south-east of it.
+    REQUIRE(g_risk.stateValid(Vec2f(5.7f, 4.3f)));
+    REQUIRE(g_risk.stateValid(Vec2f(4.3f, 5.7f)));
+    REQUIRE_FALSE(g_risk.motionValid(Vec2f(5.7f, 4.3f), Vec2f(4.3f, 5.7f)));
+    REQUIRE_FALSE(g_risk.motionValid(Vec2f(4.3f, 5.7f), Vec2f(5.7f, 4.3f)));
+  }
+  // A point vehicle may pass well away from the corner.
+  REQUIRE(g_risk.motionValid(Vec2f(7.0f, 2.0f), Vec2f(2.0f, 2.0f)));
+}
+
+TEST_CASE("PLAN-04 every point of an accepted motion is a valid state (dense recheck)", "[plan][risk][PLAN-04]") {
+  REQUIRE(makeBox(g_grid, Vec2f(0, 0), Vec2f(25, 25), 0.5f));
+  TestRng rng;
+  rng.s = 4242u;
+  randomObstacles(g_grid, rng, 40);
+  RiskParams p;
+  p.vehicle_radius_m = 0.8f;
+  REQUIRE(g_risk.setParams(p) == RiskMapError::ok);
+  REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+  int accepted = 0;
+  int rejected = 0;
+  for (int i = 0; i < 4000; ++i) {
+    const Vec2f a(rng.uniform(0.0f, 24.99f), rng.uniform(0.0f, 24.99f));
+    const Vec2f b = a + Vec2f(rng.uniform(-6, 6), rng.uniform(-6, 6));
+    if (!g_risk.geometry().contains(b) || !g_risk.stateValid(a)) continue;
+    const bool ok = g_risk.motionValid(a, b);
+    // Dense brute force on 2 cm steps.
+    const int steps = static_cast<int>((b - a).norm() / 0.02f) + 1;
+    bool dense_ok = true;
+    for (int s = 0; s <= steps && dense_ok; ++s) {
+      const Vec2f q = a + (b - a) * (static_cast<float>(s) / static_cast<float>(steps));
+      dense_ok = bruteClearance(g_grid, q) > 0.8f;
+    }
+    if (ok) {
+      REQUIRE(dense_ok);
+      ++accepted;
+    } else {
+      ++rejected;
+    }
+  }
+  REQUIRE(accepted > 200);
+  REQUIRE(rejected > 200);
+}
+
+TEST_CASE("PLAN-05 segment cost is the risk integral", "[plan][risk][PLAN-05]") {
+  REQUIRE(makeBox(g_grid, Vec2f(0, 0), Vec2f(20, 20), 0.5f));
+  fillRect(g_grid, Vec2f(8, 8), Vec2f(12, 12), CellLabel::occupied);
+  RiskParams p;
+  p.risk_gain = 8.0f;
+  REQUIRE(g_risk.setParams(p) == RiskMapError::ok);
+  REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+  const Vec2f a(6.0f, 2.0f);  // passes 2 m south of the block
+  const Vec2f b(6.5f, 18.0f);
+  const int n = 20000;
+  double integral = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const Vec2f q = a + (b - a) * ((static_cast<float>(i) + 0.5f) / static_cast<float>(n));
+    integral += 1.0 + 8.0 * static_cast<double>(g_risk.risk(q));
+  }
+  integral *= static_cast<double>((b - a).norm()) / n;
+  const float cost = g_risk.segmentCost(a, b);
+  REQUIRE(cost > (b - a).norm() * 1.05f);  // passes near the block: costs more than its length
+  REQUIRE(static_cast<double>(cost) == Approx(integral).epsilon(0.01));
+  REQUIRE(g_risk.segmentCost(b, a) == Approx(cost).epsilon(1e-5));
+  // Far from the block the cost is the length.
+  REQUIRE(g_risk.segmentCost(Vec2f(1, 1), Vec2f(1, 19)) == Approx(18.0f).epsilon(1e-5));
+  REQUIRE(std::isinf(g_risk.segmentCost(Vec2f(std::nanf(""), 1), Vec2f(1, 19))));
+}
+
+TEST_CASE("PLAN-06 refreshIfChanged follows the grid revision", "[plan][risk][PLAN-06]") {
+  REQUIRE(makeBox(g_grid, Vec2f(0, 0), Vec2f(10, 10), 0.5f));
+  bool refreshed = false;
+  REQUIRE(g_risk.refreshIfChanged(g_grid, refreshed) == RiskMapError::ok);
+  REQUIRE(refreshed);
+  const std::uint32_t rev = g_risk.revision();
+  REQUIRE(g_risk.refreshIfChanged(g_grid, refreshed) == RiskMapError::ok);
+  REQUIRE_FALSE(refreshed);
+  REQUIRE(g_risk.revision() == rev);
+  REQUIRE(g_risk.stateValid(Vec2f(5, 5)));
+  g_grid.setLabel(CellCoord{10, 10}, CellLabel::occupied);
+  REQUIRE(g_risk.refreshIfChanged(g_grid, refreshed) == RiskMapError::ok);
+  REQUIRE(refreshed);
+  REQUIRE(g_risk.revision() != rev);
+  REQUIRE_FALSE(g_risk.stateValid(Vec2f(5.25f, 5.25f)));
+}
+
+TEST_CASE("PLAN-07 bad parameters and an unconfigured grid are refused", "[plan][risk][PLAN-07]") {
+  static Grid unconfigured;
+  static RiskMap fresh;
+  REQUIRE(fresh.refresh(unconfigured) == RiskMapError::grid_not_configured);
+  REQUIRE_FALSE(fresh.ready());
+  REQUIRE_FALSE(fresh.stateValid(Vec2f(0, 0)));
+  RiskParams p;
+  p.influence_m = 0.0f;
+  REQUIRE(fresh.setParams(p) == RiskMapError::bad_params);
+  p = RiskParams{};
+  p.risk_gain = std::nanf("");
+  REQUIRE(fresh.setParams(p) == RiskMapError::bad_params);
+  REQUIRE(std::string(uvp::describe(RiskMapError::bad_params)).find("gain") != std::string::npos);
+}
+
+TEST_CASE("PLAN-08 refresh and queries do not allocate", "[plan][risk][PLAN-08][alloc]") {
+  REQUIRE(makeBox(g_grid, Vec2f(0, 0), Vec2f(200, 200), 0.5f));  // full capacity, 400 x 400
+  fillRect(g_grid, Vec2f(50, 50), Vec2f(60, 120), CellLabel::occupied);
+  fillRect(g_grid, Vec2f(120, 20), Vec2f(122, 180), CellLabel::viewed);
+  float sink = 0.0f;
+  UVP_REQUIRE_NO_ALLOCATIONS({
+    REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+    for (int i = 0; i < 1000; ++i) {
+      const Vec2f a(static_cast<float>(i % 200), static_cast<float>((i * 7) % 200));
+      const Vec2f b(static_cast<float>((i * 3) % 200), static_cast<float>((i * 11) % 200));
+      sink += g_risk.segmentCost(a, b) + g_risk.risk(a) + g_risk.clearanceM(b);
+      sink += g_risk.stateValid(a) ? 1.0f : 0.0f;
+      sink += g_risk.motionValid(a, b) ? 1.0f : 0.0f;
+    }
+  });
+  REQUIRE(sink > 0.0f);
+  REQUIRE_FALSE(g_risk.stateValid(Vec2f(55, 80)));
+  REQUIRE(g_risk.clearanceM(Vec2f(70, 80)) == Approx(10.0f).margin(0.5f));
+}
+
+TEST_CASE("PLAN-05 clearance bounds on the segment cost hold", "[plan][risk][PLAN-05]") {
+  REQUIRE(makeBox(g_grid, Vec2f(0, 0), Vec2f(40, 40), 0.5f));
+  TestRng rng;
+  rng.s = 31337u;
+  randomObstacles(g_grid, rng, 30);
+  fillRect(g_grid, Vec2f(10, 5), Vec2f(12, 30), CellLabel::occupied);
+  RiskParams p;
+  p.risk_gain = 10.0f;
+  REQUIRE(g_risk.setParams(p) == RiskMapError::ok);
+  REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+  int free_count = 0;
+  int tight = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const Vec2f a(rng.uniform(0.0f, 39.99f), rng.uniform(0.0f, 39.99f));
+    const Vec2f b(rng.uniform(0.0f, 39.99f), rng.uniform(0.0f, 39.99f));
+    const float len = (b - a).norm();
+    const float ca = g_risk.clearanceM(a);
+    const float cb = g_risk.clearanceM(b);
+    const float cost = g_risk.segmentCost(a, b);
+    const float lower = g_risk.segmentCostLowerBound(ca, cb, len);
+    REQUIRE(lower <= cost * (1.0f + 1e-6f));
+    if (lower > len * 1.01f) ++tight;
+    if (g_risk.segmentRiskFree(ca, cb, len)) {
+      REQUIRE(cost == len);
+      ++free_count;
+    }
+  }
+  REQUIRE(tight > 100);  // the bound does more than cost >= length
+  CAPTURE(free_count);
+}

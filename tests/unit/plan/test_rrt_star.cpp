@@ -1,0 +1,263 @@
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <string>
+
+#include "firmware/core/plan/rrt_star.hpp"
+#include "tests/support/alloc_guard.hpp"
+#include "tests/unit/plan/plan_test_maps.hpp"
+
+using uvp::CellCoord;
+using uvp::CellLabel;
+using uvp::Grid;
+using uvp::Path;
+using uvp::RiskMap;
+using uvp::RiskMapError;
+using uvp::RiskParams;
+using uvp::RrtParams;
+using uvp::RrtSlice;
+using uvp::RrtStar;
+using uvp::RrtStatus;
+using uvp::Vec2f;
+using uvp::test::fillRect;
+using uvp::test::makeBox;
+
+namespace {
+Grid g_grid;  // static storage, as on the vehicle
+RiskMap g_risk;
+RrtStar g_rrt;
+RrtStar g_rrt2;
+
+const Vec2f kStart(-15.0f, 0.0f);
+const Vec2f kGoal(15.0f, 0.0f);
+
+// 40 m x 40 m box with a wall across the straight line from start to goal, open at the west end.
+void wallWorld() {
+  REQUIRE(makeBox(g_grid, Vec2f(-20, -20), Vec2f(40, 40), 0.5f));
+  fillRect(g_grid, Vec2f(-0.5f, -12.0f), Vec2f(0.5f, 20.0f), CellLabel::occupied);
+  fillRect(g_grid, Vec2f(6.0f, -20.0f), Vec2f(8.0f, -14.0f), CellLabel::viewed);
+  RiskParams p;
+  REQUIRE(g_risk.setParams(p) == RiskMapError::ok);
+  REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+}
+
+void requireValidPath(const RiskMap& map, const Path& path, const Vec2f& start, const Vec2f& goal) {
+  REQUIRE(path.points_ne.size() >= 2);
+  REQUIRE((path.points_ne[0] - start).norm() < 1e-5f);
+  REQUIRE((path.points_ne.back() - goal).norm() <= 0.011f);
+  float cost = 0.0f;
+  for (std::size_t i = 1; i < path.points_ne.size(); ++i) {
+    REQUIRE(map.motionValid(path.points_ne[i - 1], path.points_ne[i]));
+    cost += map.segmentCost(path.points_ne[i - 1], path.points_ne[i]);
+  }
+  REQUIRE(path.cost == Approx(cost).epsilon(1e-4));
+}
+
+bool samePath(const Path& a, const Path& b) {
+  if (a.points_ne.size() != b.points_ne.size() || a.cost != b.cost) return false;
+  for (std::size_t i = 0; i < a.points_ne.size(); ++i) {
+    if (a.points_ne[i] != b.points_ne[i]) return false;
+  }
+  return true;
+}
+}  // namespace
+
+TEST_CASE("PLAN-10 RRT* finds a valid path around a wall, cost = risk integral", "[plan][rrt][PLAN-10]") {
+  wallWorld();
+  REQUIRE(g_rrt.setParams(RrtParams{}) == RrtStatus::ok);
+  REQUIRE(g_rrt.start(g_risk, kStart, kGoal, 1u) == RrtStatus::ok);
+  const RrtSlice s = g_rrt.iterate(g_risk, 3000);
+  REQUIRE(s.status == RrtStatus::ok);
+  REQUIRE(s.iterations == 3000u);
+  REQUIRE(g_rrt.hasSolution());
+  requireValidPath(g_risk, g_rrt.bestPath(), kStart, kGoal);
+  // Must go around the west end of the wall (east < -12): longer than the straight line.
+  REQUIRE(g_rrt.bestPath().lengthM() > 30.0f);
+  REQUIRE(g_rrt.bestCost() >= g_rrt.bestPath().lengthM());
+  REQUIRE(g_rrt.invariantsHold(g_risk));
+}
+
+TEST_CASE("PLAN-11 planning does not allocate", "[plan][rrt][PLAN-11][alloc]") {
+  wallWorld();
+  bool kept = false;
+  UVP_REQUIRE_NO_ALLOCATIONS({
+    REQUIRE(g_rrt.start(g_risk, kStart, kGoal, 5u) == RrtStatus::ok);
+    for (int slice = 0; slice < 20; ++slice) (void)g_rrt.iterate(g_risk, 100);
+    REQUIRE(g_rrt.revalidate(g_risk, kept) == RrtStatus::ok);
+    (void)g_rrt.iterate(g_risk, 200);
+  });
+  REQUIRE(kept);
+  REQUIRE(g_rrt.hasSolution());
+}
+
+TEST_CASE("PLAN-12 planning is deterministic per seed", "[plan][rrt][PLAN-12]") {
+  wallWorld();
+  g_rrt.forgetSolution();
+  g_rrt2.forgetSolution();
+  REQUIRE(g_rrt.start(g_risk, kStart, kGoal, 42u) == RrtStatus::ok);
+  REQUIRE(g_rrt2.start(g_risk, kStart, kGoal, 42u) == RrtStatus::ok);
+  for (int i = 0; i < 10; ++i) {
+    (void)g_rrt.iterate(g_risk, 150);
+    (void)g_rrt2.iterate(g_risk, 150);
+  }
+  REQUIRE(g_rrt.nodeCount() == g_rrt2.nodeCount());
+  REQUIRE(g_rrt.hasSolution());
+  REQUIRE(samePath(g_rrt.bestPath(), g_rrt2.bestPath()));
+  // Another seed grows another tree.
+  g_rrt2.forgetSolution();
+  REQUIRE(g_rrt2.start(g_risk, kStart, kGoal, 43u) == RrtStatus::ok);
+  for (int i = 0; i < 10; ++i) (void)g_rrt2.iterate(g_risk, 150);
+  REQUIRE_FALSE(samePath(g_rrt.bestPath(), g_rrt2.bestPath()));
+}
+
+TEST_CASE("PLAN-13 re-planning on an unchanged map never returns a costlier path", "[plan][rrt][PLAN-13]") {
+  wallWorld();
+  g_rrt.forgetSolution();
+  REQUIRE(g_rrt.start(g_risk, kStart, kGoal, 7u) == RrtStatus::ok);
+  (void)g_rrt.iterate(g_risk, 600);
+  REQUIRE(g_rrt.hasSolution());
+  float previous = g_rrt.bestCost();
+  bool improved_once = false;
+  for (std::uint32_t seed = 100; seed < 112; ++seed) {
+    REQUIRE(g_rrt.start(g_risk, kStart, kGoal, seed) == RrtStatus::ok);
+    REQUIRE(g_rrt.hasSolution());                  // seeded with the last best path at once
+    REQUIRE(g_rrt.bestCost() <= previous);
+    (void)g_rrt.iterate(g_risk, 400);
+    REQUIRE(g_rrt.bestCost() <= previous);
+    requireValidPath(g_risk, g_rrt.bestPath(), kStart, kGoal);
+    improved_once = improved_once || g_rrt.bestCost() < previous;
+    previous = g_rrt.bestCost();
+  }
+  REQUIRE(improved_once);
+  // A re-plan from a point further along the old path joins it.
+  const Vec2f moved = g_rrt.bestPath().points_ne[1];
+  REQUIRE(g_rrt.start(g_risk, moved, kGoal, 999u) == RrtStatus::ok);
+  REQUIRE(g_rrt.hasSolution());
+  REQUIRE(g_rrt.bestCost() < previous);
+  requireValidPath(g_risk, g_rrt.bestPath(), moved, kGoal);
+}
+
+TEST_CASE("PLAN-14 a full pool stops growth and keeps the best path", "[plan][rrt][PLAN-14][alloc]") {
+  wallWorld();
+  RrtParams p;
+  p.steer_range_m = 3.0f;
+  REQUIRE(g_rrt.setParams(p) == RrtStatus::ok);
+  g_rrt.forgetSolution();
+  REQUIRE(g_rrt.start(g_risk, kStart, kGoal, 11u) == RrtStatus::ok);
+  RrtSlice s;
+  int slices = 0;
+  UVP_REQUIRE_NO_ALLOCATIONS({
+    for (; slices < 200 && s.status != RrtStatus::pool_full; ++slices) s = g_rrt.iterate(g_risk, 500);
+  });
+  REQUIRE(s.status == RrtStatus::pool_full);
+  REQUIRE(g_rrt.poolFull());
+  REQUIRE(g_rrt.nodeCount() == RrtStar::kCapacity);
+  REQUIRE(g_rrt.hasSolution());
+  const Path kept = g_rrt.bestPath();
+  RrtSlice after;
+  UVP_REQUIRE_NO_ALLOCATIONS({ after = g_rrt.iterate(g_risk, 1000); });
+  REQUIRE(after.status == RrtStatus::pool_full);
+  REQUIRE(after.iterations == 0u);
+  REQUIRE(after.nodes_added == 0u);
+  REQUIRE(samePath(kept, g_rrt.bestPath()));
+  requireValidPath(g_risk, g_rrt.bestPath(), kStart, kGoal);
+  REQUIRE(g_rrt.invariantsHold(g_risk));
+  REQUIRE(g_rrt.setParams(RrtParams{}) == RrtStatus::ok);
+}
+
+TEST_CASE("PLAN-15 a map change re-validates: a blocked path is dropped and re-planned", "[plan][rrt][PLAN-15]") {
+  wallWorld();
+  g_rrt.forgetSolution();
+  REQUIRE(g_rrt.start(g_risk, kStart, kGoal, 3u) == RrtStatus::ok);
+  (void)g_rrt.iterate(g_risk, 2000);
+  REQUIRE(g_rrt.hasSolution());
+  // A change far from the path: kept.
+  g_grid.setLabel(CellCoord{75, 75}, CellLabel::occupied);
+  REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+  REQUIRE(g_rrt.iterate(g_risk, 10).status == RrtStatus::map_changed);
+  bool kept = false;
+  REQUIRE(g_rrt.revalidate(g_risk, kept) == RrtStatus::ok);
+  REQUIRE(kept);
+  REQUIRE(g_rrt.hasSolution());
+  // Close the west gap: the path around the west end is blocked; the east is opened instead.
+  fillRect(g_grid, Vec2f(-0.5f, -20.0f), Vec2f(0.5f, -11.0f), CellLabel::occupied);
+  fillRect(g_grid, Vec2f(-0.5f, 12.0f), Vec2f(0.5f, 20.0f), CellLabel::empty);
+  REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+  REQUIRE(g_rrt.revalidate(g_risk, kept) == RrtStatus::ok);
+  REQUIRE_FALSE(kept);
+  REQUIRE_FALSE(g_rrt.hasSolution());
+  (void)g_rrt.iterate(g_risk, 3000);
+  REQUIRE(g_rrt.hasSolution());
+  requireValidPath(g_risk, g_rrt.bestPath(), kStart, kGoal);
+  bool east = false;
+  for (const Vec2f& q : g_rrt.bestPath().points_ne) east = east || q.y() > 11.0f;
+  REQUIRE(east);
+}
+
+TEST_CASE("PLAN-16 no plan through a diagonal gap", "[plan][rrt][PLAN-16][PLAN-04]") {
+  // A staircase of cells touching only at corners splits the box in two.
+  REQUIRE(makeBox(g_grid, Vec2f(0, 0), Vec2f(10, 10), 0.5f));
+  for (std::int32_t i = 0; i < 20; ++i) g_grid.setLabel(CellCoord{i, i}, CellLabel::occupied);
+  RiskParams rp;
+  rp.vehicle_radius_m = 0.0f;
+  REQUIRE(g_risk.setParams(rp) == RiskMapError::ok);
+  REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+  g_rrt.forgetSolution();
+  REQUIRE(g_rrt.start(g_risk, Vec2f(8.0f, 2.0f), Vec2f(2.0f, 8.0f), 9u) == RrtStatus::ok);
+  (void)g_rrt.iterate(g_risk, 4000);
+  REQUIRE_FALSE(g_rrt.hasSolution());
+  REQUIRE(g_rrt.invariantsHold(g_risk));
+  REQUIRE(g_risk.setParams(RiskParams{}) == RiskMapError::ok);
+}
+
+TEST_CASE("PLAN-17 bad requests get defined answers", "[plan][rrt][PLAN-17]") {
+  static RrtStar fresh;
+  wallWorld();
+  REQUIRE(fresh.iterate(g_risk, 10).status == RrtStatus::not_started);
+  bool kept = true;
+  REQUIRE(fresh.revalidate(g_risk, kept) == RrtStatus::not_started);
+  REQUIRE(fresh.start(g_risk, Vec2f(0.0f, 0.0f), kGoal, 1u) == RrtStatus::start_invalid);
+  REQUIRE(fresh.start(g_risk, kStart, Vec2f(0.0f, 5.0f), 1u) == RrtStatus::goal_invalid);
+  REQUIRE(fresh.start(g_risk, Vec2f(std::nanf(""), 0.0f), kGoal, 1u) == RrtStatus::bad_input);
+  REQUIRE(fresh.start(g_risk, Vec2f(50.0f, 0.0f), kGoal, 1u) == RrtStatus::start_invalid);
+  RrtParams p;
+  p.rewire_factor = 2.0f;  // k would exceed kMaxNeighbours at full pool
+  REQUIRE(fresh.setParams(p) == RrtStatus::bad_params);
+  p = RrtParams{};
+  p.steer_range_m = 0.0f;
+  REQUIRE(fresh.setParams(p) == RrtStatus::bad_params);
+  REQUIRE_FALSE(fresh.hasSolution());
+  REQUIRE(std::isinf(fresh.bestCost()));
+  REQUIRE(std::string(uvp::describe(RrtStatus::pool_full)).find("full") != std::string::npos);
+}
+
+TEST_CASE("PLAN-18 bound pruning makes the same choices as evaluating every neighbour", "[plan][rrt][PLAN-18]") {
+  wallWorld();
+  RrtParams pruned;
+  RrtParams full;
+  full.bound_pruning = false;
+  for (std::uint32_t seed : {21u, 22u, 23u}) {
+    REQUIRE(g_rrt.setParams(pruned) == RrtStatus::ok);
+    REQUIRE(g_rrt2.setParams(full) == RrtStatus::ok);
+    g_rrt.forgetSolution();
+    g_rrt2.forgetSolution();
+    REQUIRE(g_rrt.start(g_risk, kStart, kGoal, seed) == RrtStatus::ok);
+    REQUIRE(g_rrt2.start(g_risk, kStart, kGoal, seed) == RrtStatus::ok);
+    for (int i = 0; i < 15; ++i) {
+      (void)g_rrt.iterate(g_risk, 100);
+      (void)g_rrt2.iterate(g_risk, 100);
+    }
+    // Identical decisions except where two parents tie exactly in float (the heap order then
+    // picks one), which can happen with collinear risk-free edges: the trees stay equivalent.
+    REQUIRE(g_rrt.nodeCount() == g_rrt2.nodeCount());
+    const double ra = static_cast<double>(g_rrt.stats().rewires);
+    const double rb = static_cast<double>(g_rrt2.stats().rewires);
+    REQUIRE(ra == Approx(rb).epsilon(0.02));
+    REQUIRE(g_rrt.bestCost() == Approx(g_rrt2.bestCost()).epsilon(0.01));
+    // ... with far fewer exact integrals.
+    CAPTURE(g_rrt.stats().cost_evaluations, g_rrt2.stats().cost_evaluations);
+    REQUIRE(g_rrt.stats().cost_evaluations * 3 < g_rrt2.stats().cost_evaluations);
+  }
+  REQUIRE(g_rrt.setParams(RrtParams{}) == RrtStatus::ok);
+  REQUIRE(g_rrt2.setParams(RrtParams{}) == RrtStatus::ok);
+}
