@@ -115,6 +115,7 @@ ExplorerError Explorer::configure(const MissionSpec& spec, GridConfigError& grid
   target_is_search_ = false;
   replanning_ = false;
   search_done_ = false;
+  search_visited_ = 0;
   have_last_step_ = false;
   scan_turned_rad_ = 0.0f;
   structures_total_ = 0;
@@ -179,6 +180,21 @@ void Explorer::viewCycle(TimeUs now_us, const Pose2& pose) {
     if (has_target_) startPlanning(now_us, pose);
   }
   (void)generator_.generate(grid_, objects_, viewpoints_);  // capacity: counted in stats()
+  // A structure whose camera viewpoints were all visited without resolving them is stuck too:
+  // widen its candidates to every unviewed surface cell (VIEW-22, MIS-05).
+  ViewpointGenerator::StructureMask stuck{};
+  ViewpointGenerator::StructureMask has_fresh{};
+  for (const Viewpoint& v : viewpoints_) {
+    if (v.kind != ViewpointKind::camera || v.structure >= stuck.size()) continue;
+    stuck[v.structure] = true;
+    if (!nbv_.isTabu(v)) has_fresh[v.structure] = true;
+  }
+  bool any_stuck = false;
+  for (std::size_t id = 0; id < stuck.size(); ++id) {
+    stuck[id] = stuck[id] && !has_fresh[id];
+    any_stuck = any_stuck || stuck[id];
+  }
+  if (any_stuck) counters_.fallback_viewpoints += generator_.appendFallback(grid_, objects_, stuck, viewpoints_);
 
   // Structures with work left: those that still own a viewpoint.
   structures_total_ = 0;
@@ -229,25 +245,57 @@ void Explorer::chooseTarget(TimeUs now_us, const Pose2& pose) {
     motion_ = Motion::hold;
     return;
   }
-  // Nothing found yet: search toward the centre of the box (structures lie inside it).
+  // Nothing found yet: search the box. The structures lie inside it, so the vehicle visits the
+  // centre and then the centres of the four quadrants, nearest first, until the sonar finds
+  // something (then viewpoints appear and the inspection starts) or all have been visited.
   if (!target_is_search_) {
-    const GridGeometry& g = grid_.geometry();
+    Vec2f point;
+    if (!nextSearchPoint(pose, point)) {
+      search_done_ = true;  // every search point visited and still nothing: nothing to inspect
+      return;
+    }
     target_ = Viewpoint{};
-    const Vec2f centre = g.origin_ne + 0.5f * g.sizeM();
-    // The nearest valid point to the centre (an outlier cell may sit on the centre itself).
-    if (!findValidStart(centre, target_.position_ne)) target_.position_ne = centre;
+    // The nearest valid point (an outlier cell may sit on the point itself).
+    if (!findValidStart(point, target_.position_ne)) target_.position_ne = point;
     target_.heading_rad = headingOf(target_.position_ne - pose.position_ne);
     has_target_ = true;
     target_is_search_ = true;
     phase_ = ExplorerPhase::searching;
-    if ((target_.position_ne - pose.position_ne).norm() < 1.0f) {
-      search_done_ = true;  // already there and still nothing: nothing to inspect
-      has_target_ = false;
-      target_is_search_ = false;
-      return;
-    }
     startPlanning(now_us, pose);
   }
+}
+
+bool Explorer::nextSearchPoint(const Pose2& pose, Vec2f& point) {
+  const GridGeometry& g = grid_.geometry();
+  const Vec2f size = g.sizeM();
+  // 0: centre; 1..4: quadrant centres.
+  const Vec2f points[kSearchPoints] = {
+      g.origin_ne + 0.5f * size,
+      g.origin_ne + Vec2f(0.25f * size.x(), 0.25f * size.y()),
+      g.origin_ne + Vec2f(0.25f * size.x(), 0.75f * size.y()),
+      g.origin_ne + Vec2f(0.75f * size.x(), 0.25f * size.y()),
+      g.origin_ne + Vec2f(0.75f * size.x(), 0.75f * size.y())};
+  // The centre first, then the nearest point not yet visited; a point the vehicle already
+  // stands on counts as visited at once. Bound: kSearchPoints rounds.
+  for (int round = 0; round < kSearchPoints; ++round) {
+    int best = -1;
+    float best_d = INFINITY;
+    for (int i = 0; i < kSearchPoints; ++i) {
+      if ((search_visited_ & (1u << i)) != 0) continue;
+      const float d = i == 0 ? -1.0f : (points[i] - pose.position_ne).norm();
+      if (d < best_d) {
+        best_d = d;
+        best = i;
+      }
+    }
+    if (best < 0) return false;
+    search_visited_ |= 1u << best;
+    if ((points[best] - pose.position_ne).norm() >= 1.0f) {
+      point = points[best];
+      return true;
+    }
+  }
+  return false;
 }
 
 bool Explorer::findValidStart(const Vec2f& near_ne, Vec2f& start_ne) const {
@@ -299,11 +347,7 @@ void Explorer::startPlanning(TimeUs now_us, const Pose2& pose) {
 
 void Explorer::abandonTarget(TimeUs now_us) {
   ++counters_.targets_unreachable;
-  if (target_is_search_) {
-    search_done_ = true;
-  } else if (has_target_) {
-    nbv_.markUnreachable();
-  }
+  if (has_target_ && !target_is_search_) nbv_.markUnreachable();  // a search point: next one
   has_target_ = false;
   target_is_search_ = false;
   replanning_ = false;
@@ -413,11 +457,7 @@ void Explorer::updateMotion(TimeUs now_us, const Pose2& pose, std::uint32_t plan
     case Motion::dwelling:
       if (!target_is_search_) out.heading_rad = target_.heading_rad;
       if (now_us >= dwell_until_us_) {
-        if (target_is_search_) {
-          search_done_ = true;
-        } else {
-          nbv_.markReached();
-        }
+        if (!target_is_search_) nbv_.markReached();  // a search point: the next one follows
         has_target_ = false;
         target_is_search_ = false;
         hold_heading_rad_ = pose.yaw_rad;

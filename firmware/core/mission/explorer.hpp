@@ -88,13 +88,22 @@ class MissionCore {
   virtual const Grid& grid() const = 0;
 };
 
+// Risk weighting for the mission: the risk vanishes 1.5 m beyond the vehicle circle, so a camera
+// viewpoint's stand-off line (2.5 m from the surface, 1.7 m of water beyond the circle) is
+// risk-free and the path between neighbouring viewpoints runs straight along the surface.
+inline RiskParams missionRiskParams() {
+  RiskParams r;
+  r.influence_m = 1.5f;
+  return r;
+}
+
 // Tuning of the method; every unit's own parameters plus the schedule that ties them together.
 // Defaults are the ones the simulated missions were run with (see sdd.md).
 struct ExplorerTuning {
   MapperParams mapper{};    // sonar, depth and camera fields are overwritten from the MissionSpec
   ViewParams view{};        // camera side, vehicle radius overwritten from the MissionSpec
   NbvParams nbv{};
-  RiskParams risk{};        // vehicle radius overwritten from the MissionSpec
+  RiskParams risk = missionRiskParams();  // vehicle radius overwritten from the MissionSpec
   RrtParams rrt{};
   LosParams los{};          // speed limit overwritten from the MissionSpec
   SectorParams sector{};    // range and sector width overwritten from the MissionSpec
@@ -119,6 +128,7 @@ struct ExplorerCounters {
   std::uint64_t paths_invalidated = 0;    // the followed path became invalid on a new map
   std::uint64_t start_escapes = 0;        // planned from a nearby valid point (start invalid)
   std::uint64_t planner_errors = 0;
+  std::uint64_t fallback_viewpoints = 0;  // camera viewpoints added for stuck structures
 };
 
 // The real MissionCore. About 3.5 MB of state: place it in static storage.
@@ -155,6 +165,9 @@ class Explorer final : public MissionCore {
   void startPlanning(TimeUs now_us, const Pose2& pose);
   void planSlice(TimeUs now_us, const Pose2& pose, std::uint32_t planner_iterations);
   bool findValidStart(const Vec2f& near_ne, Vec2f& start_ne) const;
+  static constexpr int kSearchPoints = 5;
+  // The next search point not yet visited (false when all are); marks it visited.
+  bool nextSearchPoint(const Pose2& pose, Vec2f& point);
   void abandonTarget(TimeUs now_us);
   void updateMotion(TimeUs now_us, const Pose2& pose, std::uint32_t planner_iterations,
                     float dt_s, ExplorerOutput& out);
@@ -183,6 +196,7 @@ class Explorer final : public MissionCore {
   bool target_is_search_ = false;   // heading for the box centre, nothing found yet
   bool replanning_ = false;         // following the old path while planning to a new target
   bool search_done_ = false;
+  std::uint32_t search_visited_ = 0;  // bit i: search point i handed out
   TimeUs plan_started_us_ = 0;
   std::uint64_t plan_iterations_ = 0;
   TimeUs last_step_us_ = 0;

@@ -83,6 +83,8 @@ class NextBestView {
   // Forgets the current choice, the structure being worked on and every visited viewpoint.
   void reset();
 
+  // True when `v` lies within tabu_radius_m of a viewpoint already reached or given up.
+  bool isTabu(const Viewpoint& v) const;
   bool hasChoice() const { return has_choice_; }
   const Viewpoint& current() const { return current_; }
   std::size_t visitedCount() const { return visited_count_; }
@@ -92,7 +94,6 @@ class NextBestView {
 
  private:
   bool matches(const Viewpoint& a, const Viewpoint& b, float radius_m) const;
-  bool isTabu(const Viewpoint& v) const;
 
   NbvParams params_{};
   bool has_choice_ = false;

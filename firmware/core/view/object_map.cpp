@@ -10,8 +10,15 @@ constexpr std::uint16_t kPending = 0xFFFE;    // in the component being grown
 constexpr std::uint16_t kUntracked = 0xFFFD;  // obstacle cell of a component without a slot
 static_assert(config::kMaxStructures < kUntracked, "structure ids must not collide with markers");
 
-constexpr std::int32_t kNeighbourN[8] = {-1, -1, -1, 0, 0, 1, 1, 1};
-constexpr std::int32_t kNeighbourE[8] = {-1, 0, 1, -1, 1, -1, 0, 1};
+// Connectivity: every cell of the 5 x 5 neighbourhood, i.e. obstacle cells at most two cells
+// apart (one cell of gap) belong to one structure. A sonar map of a wall has one-cell gaps (a
+// face cell grazed more than it was hit, a corner seen at a glancing angle); plain 8-connectivity
+// would cut one structure into pieces too small to keep (sdd.md, VIEW-01).
+constexpr int kNeighbourCount = 24;
+constexpr std::int32_t kNeighbourN[kNeighbourCount] = {-2, -2, -2, -2, -2, -1, -1, -1, -1, -1, 0, 0,
+                                                       0,  0,  1,  1,  1,  1,  1,  2,  2,  2,  2, 2};
+constexpr std::int32_t kNeighbourE[kNeighbourCount] = {-2, -1, 0, 1, 2, -2, -1, 0, 1, 2, -2, -1,
+                                                       1,  2,  -2, -1, 0, 1, 2, -2, -1, 0, 1, 2};
 }  // namespace
 
 const char* describe(ObjectMapStatus s) {
@@ -61,7 +68,7 @@ std::int32_t ObjectMap::growComponent(const Grid& grid, std::int32_t seed, Struc
     if (c.east < s.bbox_min.east) s.bbox_min.east = c.east;
     if (c.north > s.bbox_max.north) s.bbox_max.north = c.north;
     if (c.east > s.bbox_max.east) s.bbox_max.east = c.east;
-    for (int k = 0; k < 8; ++k) {
+    for (int k = 0; k < kNeighbourCount; ++k) {
       const CellCoord nb{c.north + kNeighbourN[k], c.east + kNeighbourE[k]};
       if (!geometry_.inBounds(nb)) continue;
       const std::int32_t ni = geometry_.indexOf(nb);
@@ -92,7 +99,7 @@ void ObjectMap::untrack(std::uint16_t id, std::int32_t from) {
   // component), so tail <= cellCount; each cell is pushed once (marked when pushed).
   while (head < tail) {
     const CellCoord c = geometry_.coordOf(work_[static_cast<std::size_t>(head++)]);
-    for (int k = 0; k < 8; ++k) {
+    for (int k = 0; k < kNeighbourCount; ++k) {
       const CellCoord nb{c.north + kNeighbourN[k], c.east + kNeighbourE[k]};
       if (!geometry_.inBounds(nb)) continue;
       const std::int32_t ni = geometry_.indexOf(nb);

@@ -1,9 +1,10 @@
 // Object map: the connected structures of the labelled grid.
 //
-// A structure is a set of obstacle cells (occupied or viewed) connected through their 8
-// neighbours. 8-connectivity because a wall the sonar sees at a slant is rasterised as a
-// staircase whose cells often touch only at corners; 4-connectivity would cut one diagonal wall
-// into many one-cell "structures".
+// A structure is a set of obstacle cells (occupied or viewed) at most two cells apart (the 5 x 5
+// neighbourhood: one cell of gap tolerated). A wall the sonar sees at a slant is a staircase whose
+// cells touch only at corners, and a noisy sonar map of a wall has one-cell gaps (grazed face
+// cells, glancing corners); tighter connectivity cut one block into fragments below the area
+// threshold, which then got no viewpoints.
 //
 // Storage: one 16-bit structure id per grid cell and one work list of cell indices, both fixed
 // arrays inside the object (about 960 KB at config::kMaxGridCells: place the object in static

@@ -1,6 +1,7 @@
 #include "firmware/core/view/surface_normal.hpp"
 
 #include <array>
+#include <algorithm>
 #include <cmath>
 
 namespace uvp {
@@ -13,6 +14,12 @@ constexpr std::int32_t kN8[8] = {-1, -1, -1, 0, 0, 1, 1, 1};
 constexpr std::int32_t kE8[8] = {-1, 0, 1, -1, 1, -1, 0, 1};
 constexpr std::int32_t kN4[4] = {-1, 1, 0, 0};
 constexpr std::int32_t kE4[4] = {0, 0, -1, 1};
+
+// Water cells are weighted by how often the sonar saw them empty, capped: a cell crossed once by
+// a stray beam (a missed echo through a wall not yet confirmed) must not pull the normal the way
+// well-observed open water does. Weight = 1 + min(empty_count, cap), so unobserved labels
+// (synthetic maps) weigh alike.
+constexpr std::int32_t kEvidenceCap = 8;
 
 // A centroid closer than this to the target (in cells) carries no direction.
 constexpr float kMinCentroidOffsetCells = 0.2f;
@@ -67,13 +74,17 @@ NormalResult estimateSurfaceNormal(const Grid& grid, const CellCoord& target,
   std::int32_t head = 0;
   std::int32_t sum_dn = 0;
   std::int32_t sum_de = 0;
+  std::int32_t sum_w = 0;
   // Bound: each window slot is pushed at most once (marked seen), so tail <= kWindowCells.
   while (head < tail) {
     const std::int32_t dn = queue_dn[static_cast<std::size_t>(head)];
     const std::int32_t de = queue_de[static_cast<std::size_t>(head)];
     ++head;
-    sum_dn += dn;
-    sum_de += de;
+    const Cell& cell = grid.cell(CellCoord{target.north + dn, target.east + de});
+    const std::int32_t w = 1 + std::min<std::int32_t>(cell.empty_count, kEvidenceCap);
+    sum_dn += w * dn;
+    sum_de += w * de;
+    sum_w += w;
     for (int k = 0; k < 4; ++k) tryPush(dn + kN4[k], de + kE4[k]);
   }
   r.empty_cells = tail;
@@ -81,8 +92,8 @@ NormalResult estimateSurfaceNormal(const Grid& grid, const CellCoord& target,
     r.status = NormalStatus::no_empty_cells;
     return r;
   }
-  const Vec2f mean(static_cast<float>(sum_dn) / static_cast<float>(tail),
-                   static_cast<float>(sum_de) / static_cast<float>(tail));
+  const Vec2f mean(static_cast<float>(sum_dn) / static_cast<float>(sum_w),
+                   static_cast<float>(sum_de) / static_cast<float>(sum_w));
   const float len = mean.norm();
   if (!(len >= kMinCentroidOffsetCells)) {
     r.status = NormalStatus::ambiguous;

@@ -199,7 +199,9 @@ bool ViewpointGenerator::checkValidity(const Grid& grid, const Viewpoint& vp,
     reason = DiscardReason::outside_box;
     return false;
   }
-  if (grid.label(geo.cellOf(vp.position_ne)) != CellLabel::empty) {
+  const CellCoord centre = geo.cellOf(vp.position_ne);
+  if (grid.label(centre) != CellLabel::empty ||
+      grid.cell(centre).empty_count < params_.min_water_observations) {
     reason = DiscardReason::centre_not_empty;
     return false;
   }
@@ -395,23 +397,33 @@ GenerateStatus ViewpointGenerator::generate(const Grid& grid, const ObjectMap& o
   }
 
   // Fallback: a structure that still has unviewed surface cells but no valid camera viewpoint
-  // on its camera frontier (the frontier is stuck, e.g. in a concave corner or behind noise)
-  // gets camera candidates from all its occupied surface cells, as an unseen structure does.
-  // Without it the mission would end with that part never seen (sdd.md, VIEW-22).
-  std::array<bool, config::kMaxStructures> has_camera{};
+  // on its camera frontier gets candidates from all its unviewed surface cells (VIEW-22).
+  StructureMask stuck{};
+  for (std::size_t id = 0; id < stuck.size(); ++id) stuck[id] = true;
   for (const Viewpoint& v : out) {
-    if (v.kind == ViewpointKind::camera && v.structure < has_camera.size()) has_camera[v.structure] = true;
+    if (v.kind == ViewpointKind::camera && v.structure < stuck.size()) stuck[v.structure] = false;
   }
-  const std::size_t frontier_count = out.size();
+  appendFallback(grid, objects, stuck, out);
+  return capacity_reached_ ? GenerateStatus::capacity_reached : GenerateStatus::ok;
+}
+
+std::uint32_t ViewpointGenerator::appendFallback(const Grid& grid, const ObjectMap& objects,
+                                                const StructureMask& stuck, ViewpointSet& out) {
+  if (!configured_ || !grid.configured() || objects.gridRevision() != grid.revision()) return 0;
+  const GridGeometry& geo = grid.geometry();
+  const std::size_t before = out.size();
+  const std::int32_t cells = geo.cellCount();
+  // Bound: one pass over the box, bounded work per candidate (as generate()).
   for (std::int32_t i = 0; i < cells; ++i) {
     if (grid.cell(i).label != CellLabel::occupied) continue;
     const CellCoord c = geo.coordOf(i);
     const std::uint16_t id = objects.structureOf(c);
-    if (id >= has_camera.size() || has_camera[id] || !usable(id)) continue;
+    if (id >= stuck.size() || !stuck[id]) continue;
     const Structure* s = objects.find(id);
-    if (s == nullptr || !s->hasViewedCells()) continue;  // untouched: already all cells above
+    if (s == nullptr || s->ignored || s->area_m2 < params_.min_structure_area_m2) continue;
+    if (!s->hasViewedCells()) continue;  // untouched: generate() already tried all its cells
     if (!hasNeighbourLabelled4(grid, c, CellLabel::empty)) continue;
-    if (hasNeighbourLabelled8(grid, c, CellLabel::viewed)) continue;  // tried in the first pass
+    if (hasNeighbourLabelled8(grid, c, CellLabel::viewed)) continue;  // frontier: tried already
     ++stats_.camera_fallback_candidates;
     Viewpoint vp;
     vp.target = c;
@@ -420,8 +432,9 @@ GenerateStatus ViewpointGenerator::generate(const Grid& grid, const ObjectMap& o
     vp.structure = id;
     consider(grid, vp, out);
   }
-  stats_.camera_fallback_kept = static_cast<std::uint32_t>(out.size() - frontier_count);
-  return capacity_reached_ ? GenerateStatus::capacity_reached : GenerateStatus::ok;
+  const std::uint32_t added = static_cast<std::uint32_t>(out.size() - before);
+  stats_.camera_fallback_kept += added;
+  return added;
 }
 
 }  // namespace uvp

@@ -15,7 +15,8 @@
 // Validity of a candidate (each failure counted by reason, see DiscardReason):
 //   - the vehicle circle lies inside the box (centre at least vehicle_radius_m from every edge):
 //     the motion planner only samples inside the box;
-//   - the centre cell is empty, i.e. water the sonar has seen: a goal is never put in the unknown;
+//   - the centre cell is empty (seen empty at least min_water_observations times), i.e. water
+//     the sonar has seen: a goal is never put in the unknown;
 //   - no obstacle cell (occupied or viewed) intersects the vehicle circle;
 //   - the target is in line of sight: no obstacle cell on the segment from the centre to the
 //     target cell's centre (cells traversed exactly, Amanatides-Woo).
@@ -103,6 +104,10 @@ struct ViewParams {
   // Structures below this area get no viewpoints. Must equal the area passed to
   // ObjectMap::refresh (the generator also honours Structure::ignored).
   float min_structure_area_m2 = kDefaultMinStructureAreaM2;
+  // The centre cell must be empty and seen empty at least this often. 1 (any empty cell) since
+  // the map stops beams at confirmed surfaces (MAP-14); 2 or 3 discarded too many range
+  // viewpoints in thinly observed water in closed-loop missions.
+  std::uint16_t min_water_observations = 1;
 };
 
 enum class ViewParamsError : std::uint8_t {
@@ -163,6 +168,15 @@ class ViewpointGenerator {
   // above. Allocation-free. Only ok and capacity_reached produce a meaningful set: after any
   // other status `out` is empty and must not be read as "no work left".
   GenerateStatus generate(const Grid& grid, const ObjectMap& objects, ViewpointSet& out);
+
+  // One flag per structure id (ObjectMap ids of the refresh `out` was generated with).
+  using StructureMask = std::array<bool, config::kMaxStructures>;
+  // Fallback (VIEW-22): appends camera candidates from every unviewed surface cell of the
+  // structures flagged in `stuck` that have viewed cells. generate() calls it for structures
+  // with no camera viewpoint; the caller may call it again, e.g. for structures whose camera
+  // viewpoints were all visited without effect. Returns the viewpoints added. O(cells).
+  std::uint32_t appendFallback(const Grid& grid, const ObjectMap& objects,
+                               const StructureMask& stuck, ViewpointSet& out);
 
   // Checks one candidate pose against the validity rules. O(circle + line of sight).
   // Returns true when valid; otherwise `reason` says why.

@@ -161,7 +161,8 @@ TEST_CASE("MIS-02 MIS-03 block scene: scan, choose a viewpoint, fly to it, bound
   REQUIRE(viewed > 10);
 }
 
-TEST_CASE("MIS-04 nothing in the box: search to the centre, then complete", "[mission]") {
+TEST_CASE("MIS-04 nothing in the box: search the centre and the quadrants, then complete",
+          "[mission]") {
   GridConfigError ge;
   REQUIRE(g_explorer.configure(wallSpec(), ge) == ExplorerError::ok);
   Kinematic v;
@@ -170,19 +171,28 @@ TEST_CASE("MIS-04 nothing in the box: search to the centre, then complete", "[mi
   ExplorerOutput out;
   float head = 0.0f;
   bool complete = false;
-  for (int k = 0; k < 6000 && !complete; ++k) {
+  // The box is [-20, 20]^2: centre (0, 0), quadrant centres (+-10, +-10).
+  const Vec2f points[5] = {Vec2f(0, 0), Vec2f(-10, -10), Vec2f(-10, 10), Vec2f(10, -10),
+                           Vec2f(10, 10)};
+  float closest[5] = {1e9f, 1e9f, 1e9f, 1e9f, 1e9f};
+  for (int k = 0; k < 12000 && !complete; ++k) {
     const TimeUs now = k * 100000;
     v.nav.time_us = now;
     const Block far_away{1000.0f, 1001.0f, 0.0f, 1.0f};  // out of range: no detections
-    Beam b = idealBeam(v.nav, head, far_away, now);
-    g_explorer.addBeam(b);
+    g_explorer.addBeam(idealBeam(v.nav, head, far_away, now));
     head = wrapPi(head + degToRad(1.8f));
     g_explorer.step(now, v.nav, 100, out);
     complete = out.phase == ExplorerPhase::complete;
+    for (int i = 0; i < 5; ++i) {
+      closest[i] = std::min(closest[i], (Vec2f(v.nav.north_m, v.nav.east_m) - points[i]).norm());
+    }
     v.apply(out, 0.1f);
   }
   REQUIRE(complete);
   REQUIRE(out.structures_total == 0);
-  // It went to the centre of the box before giving up.
-  REQUIRE(std::hypot(v.nav.north_m, v.nav.east_m) < 2.0f);
+  // It went to every search point before giving up.
+  for (int i = 0; i < 5; ++i) {
+    INFO("search point " << i);
+    CHECK(closest[i] < 1.5f);
+  }
 }

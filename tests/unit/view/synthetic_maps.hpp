@@ -8,6 +8,21 @@
 
 namespace uvp::test {
 
+// Evidence a painted cell carries, as if the sonar had seen it this often (the map unit's
+// counters): viewpoint validity asks for well-observed water, normals weight water by it.
+inline constexpr std::uint16_t kPaintedObservations = 10;
+
+// Sets a label together with counters and flags consistent with it.
+inline void paint(Grid& grid, const CellCoord& c, CellLabel label) {
+  Cell& k = grid.cell(c);
+  k.empty_count = label == CellLabel::empty ? kPaintedObservations : 0;
+  k.occupied_count = isObstacle(label) ? kPaintedObservations : 0;
+  k.flags = 0;
+  if (label == CellLabel::viewed) k.flags |= kCellCameraSeen;
+  if (label == CellLabel::occluded || label == CellLabel::occplane) k.flags |= kCellOccluded;
+  grid.setLabel(c, label);
+}
+
 // Configures `grid` as a square box of side_m metres with its south-west corner at origin.
 inline bool makeBox(Grid& grid, float side_m, float resolution_m, Vec2f origin = Vec2f(0, 0)) {
   GridGeometry geo;
@@ -20,7 +35,7 @@ inline bool makeBox(Grid& grid, float side_m, float resolution_m, Vec2f origin =
 inline void fill(Grid& grid, CellLabel label) {
   const GridGeometry& g = grid.geometry();
   for (std::int32_t n = 0; n < g.cells_north; ++n) {
-    for (std::int32_t e = 0; e < g.cells_east; ++e) grid.setLabel(CellCoord{n, e}, label);
+    for (std::int32_t e = 0; e < g.cells_east; ++e) paint(grid, CellCoord{n, e}, label);
   }
 }
 
@@ -30,7 +45,7 @@ inline void paintRect(Grid& grid, std::int32_t n0, std::int32_t e0, std::int32_t
   for (std::int32_t n = n0; n <= n1; ++n) {
     for (std::int32_t e = e0; e <= e1; ++e) {
       const CellCoord c{n, e};
-      if (grid.geometry().inBounds(c)) grid.setLabel(c, label);
+      if (grid.geometry().inBounds(c)) paint(grid, c, label);
     }
   }
 }
@@ -47,7 +62,7 @@ inline void paintHalfPlaneWall(Grid& grid, const Vec2f& p0_ne, const Vec2f& n_ne
       const float s = n_ne.dot(g.centreOf(c) - p0_ne);
       CellLabel l = CellLabel::empty;
       if (s < 0.0f) l = s >= -thickness_m ? CellLabel::occupied : CellLabel::occluded;
-      grid.setLabel(c, l);
+      paint(grid, c, l);
     }
   }
 }
@@ -65,7 +80,7 @@ inline void markOccplane(Grid& grid) {
           if (grid.label(CellCoord{n + dn, e + de}) == CellLabel::empty) touches = true;
         }
       }
-      if (touches) grid.setLabel(c, CellLabel::occplane);
+      if (touches) paint(grid, c, CellLabel::occplane);
     }
   }
 }

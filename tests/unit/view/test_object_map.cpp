@@ -56,7 +56,7 @@ TEST_CASE("VIEW-O02 structures are 8-connected: a diagonal staircase is one stru
           "[view][objects][VIEW-O02][VIEW-01]") {
   REQUIRE(makeBox(g_grid, 20.0f, 0.5f));
   fill(g_grid, CellLabel::empty);
-  for (std::int32_t i = 5; i < 35; ++i) g_grid.setLabel(CellCoord{i, i}, CellLabel::occupied);
+  for (std::int32_t i = 5; i < 35; ++i) paint(g_grid, CellCoord{i, i}, CellLabel::occupied);
   // Two blocks touching only at a corner are one structure as well.
   paintRect(g_grid, 0, 30, 2, 32, CellLabel::occupied);
   paintRect(g_grid, 3, 33, 5, 35, CellLabel::viewed);
@@ -95,12 +95,12 @@ TEST_CASE("VIEW-O04 beyond kMaxStructures: small ones give way, the rest is coun
   const std::size_t cap = config::kMaxStructures;
   // Row 2: `cap` single-cell outliers (ignored), found first in scan order.
   for (std::size_t k = 0; k < cap; ++k) {
-    g_grid.setLabel(CellCoord{2, static_cast<std::int32_t>(3 * k)}, CellLabel::occupied);
+    paint(g_grid, CellCoord{2, static_cast<std::int32_t>(3 * k)}, CellLabel::occupied);
   }
   // Rows 10..11: cap + 5 blocks of 2 x 2 cells (1 m^2, kept).
   for (std::size_t k = 0; k < cap + 5; ++k) {
-    const std::int32_t e = static_cast<std::int32_t>(3 * (k % 60));
-    const std::int32_t n = 10 + 4 * static_cast<std::int32_t>(k / 60);
+    const std::int32_t e = static_cast<std::int32_t>(4 * (k % 45));  // 2-cell gaps: separate
+    const std::int32_t n = 10 + 4 * static_cast<std::int32_t>(k / 45);
     paintRect(g_grid, n, e, n + 1, e + 1, CellLabel::occupied);
   }
   REQUIRE(g_objects.refresh(g_grid, 1.0f) == ObjectMapStatus::capacity_reached);
@@ -119,7 +119,7 @@ TEST_CASE("VIEW-O04 beyond kMaxStructures: small ones give way, the rest is coun
   CHECK(g_objects.structureOf(CellCoord{10, 0}) != kNoStructure); // first block
   // The last block in scan order found no room.
   const std::int32_t last = static_cast<std::int32_t>(cap + 4);
-  CHECK(g_objects.structureOf(CellCoord{10 + 4 * (last / 60), 3 * (last % 60)}) == kNoStructure);
+  CHECK(g_objects.structureOf(CellCoord{10 + 4 * (last / 45), 4 * (last % 45)}) == kNoStructure);
   // Ids still index structures() and agree with structureOf.
   for (const Structure& s : g_objects.structures()) {
     CHECK(g_objects.structureOf(g_grid.geometry().coordOf(s.seed_index)) == s.id);
@@ -141,7 +141,7 @@ TEST_CASE("VIEW-O05 one structure filling the whole 400 x 400 grid needs no recu
   for (std::int32_t n = 0; n < 400; n += 2) {
     paintRect(g_grid, n, 0, n, 399, CellLabel::occupied);
     const std::int32_t e = (n / 2) % 2 == 0 ? 399 : 0;
-    if (n + 1 < 400) g_grid.setLabel(CellCoord{n + 1, e}, CellLabel::occupied);
+    if (n + 1 < 400) paint(g_grid, CellCoord{n + 1, e}, CellLabel::occupied);
   }
   REQUIRE(g_objects.refresh(g_grid) == ObjectMapStatus::ok);
   CHECK(g_objects.structures().size() == 1);

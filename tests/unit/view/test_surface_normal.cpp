@@ -143,7 +143,7 @@ TEST_CASE("VIEW-N05 normal failures are values: interior, isolated, out of box, 
   fill(g_grid, CellLabel::empty);
   paintRect(g_grid, 10, 10, 20, 20, CellLabel::occupied);
   CHECK(estimateSurfaceNormal(g_grid, CellCoord{15, 15}).status == NormalStatus::no_empty_cells);
-  g_grid.setLabel(CellCoord{30, 30}, CellLabel::occupied);  // lone cell: empty all around
+  paint(g_grid, CellCoord{30, 30}, CellLabel::occupied);  // lone cell: empty all around
   CHECK(estimateSurfaceNormal(g_grid, CellCoord{30, 30}).status == NormalStatus::ambiguous);
   CHECK(estimateSurfaceNormal(g_grid, CellCoord{-1, 3}).status == NormalStatus::out_of_bounds);
   CHECK(estimateSurfaceNormal(g_grid, CellCoord{40, 3}).status == NormalStatus::out_of_bounds);
@@ -166,20 +166,20 @@ TEST_CASE("VIEW-N06 normal growth does not leak through a thin diagonal wall",
   // A block's south face with a one-cell, 8-connected diagonal fin leaving it toward the
   // south-east: (19,22), (18,23), ... (15,26). Water east of the fin is reachable from the
   // target (20,20) only diagonally through the fin or around its end (outside the radius).
-  auto paint = [](bool east_of_fin_seen) {
+  auto paintFin = [](bool east_of_fin_seen) {
     REQUIRE(makeBox(g_grid, 20.0f, 0.5f));
     fill(g_grid, CellLabel::empty);
     paintRect(g_grid, 20, 5, 30, 35, CellLabel::occupied);
-    for (std::int32_t k = 0; k <= 4; ++k) g_grid.setLabel(CellCoord{19 - k, 22 + k}, CellLabel::occupied);
+    for (std::int32_t k = 0; k <= 4; ++k) paint(g_grid, CellCoord{19 - k, 22 + k}, CellLabel::occupied);
     if (!east_of_fin_seen) {
       for (std::int32_t n = 15; n <= 19; ++n) {
-        for (std::int32_t e = 22 + (19 - n) + 1; e <= 35; ++e) g_grid.setLabel(CellCoord{n, e}, CellLabel::unseen);
+        for (std::int32_t e = 22 + (19 - n) + 1; e <= 35; ++e) paint(g_grid, CellCoord{n, e}, CellLabel::unseen);
       }
     }
   };
-  paint(true);
+  paintFin(true);
   const NormalResult with_far = estimateSurfaceNormal(g_grid, CellCoord{20, 20});
-  paint(false);
+  paintFin(false);
   const NormalResult without_far = estimateSurfaceNormal(g_grid, CellCoord{20, 20});
   REQUIRE(with_far.status == NormalStatus::ok);
   REQUIRE(without_far.status == NormalStatus::ok);

@@ -188,7 +188,8 @@ TEST_CASE("VIEW-V11 stuck camera frontier: every unviewed surface cell becomes a
     if (vp.kind != ViewpointKind::camera) continue;
     ++camera;
     CHECK(g_grid.label(vp.target) == CellLabel::occupied);
-    CHECK((vp.target.east < 29 || vp.target.east > 40));  // never the hidden frontier cells
+    // Never the hidden frontier cells of the wall (the posts may be targets themselves).
+    CHECK_FALSE((vp.target.north >= 50 && vp.target.east >= 29 && vp.target.east <= 40));
   }
   CHECK(camera > 0);
 }
@@ -331,7 +332,7 @@ TEST_CASE("VIEW-V06 fully viewed structure: no viewpoint left, the mission is co
   const NbvResult r = nbv.select(Pose2{Vec2f(5.0f, 5.0f), 0.0f}, g_set, g_objects);
   CHECK(r.status == NbvStatus::complete);
   // The same block with one occupied cell left on its face gets exactly that work.
-  g_grid.setLabel(CellCoord{30, 40}, CellLabel::occupied);
+  paint(g_grid, CellCoord{30, 40}, CellLabel::occupied);
   REQUIRE(run() == GenerateStatus::ok);
   REQUIRE(g_set.size() == 1);
   CHECK(g_set[0].target == CellCoord{30, 40});
@@ -367,7 +368,7 @@ TEST_CASE("VIEW-V08 a target hidden behind an obstacle is discarded for line of 
   paintStraightWall();
   // A one-cell post 1.25 m in front of the target (50, 40): outside the vehicle circle of the
   // viewpoint 2.5 m out, but on its line of sight.
-  g_grid.setLabel(CellCoord{48, 40}, CellLabel::occupied);
+  paint(g_grid, CellCoord{48, 40}, CellLabel::occupied);
   const ViewParams p;
   REQUIRE(run(p) == GenerateStatus::ok);
   CHECK(g_gen.stats().discarded[static_cast<std::size_t>(DiscardReason::no_line_of_sight)] == 1);
@@ -404,7 +405,7 @@ TEST_CASE("VIEW-V09 viewpoints whose vehicle circle leaves the box are discarded
 TEST_CASE("VIEW-V10 line of sight and vehicle circle helpers", "[view][viewpoints][VIEW-V10][VIEW-12]") {
   REQUIRE(makeBox(g_grid, 10.0f, 0.5f));
   fill(g_grid, CellLabel::empty);
-  g_grid.setLabel(CellCoord{10, 10}, CellLabel::occupied);  // spans [5, 5.5] x [5, 5.5] m
+  paint(g_grid, CellCoord{10, 10}, CellLabel::occupied);  // spans [5, 5.5] x [5, 5.5] m
   // Axis-aligned, diagonal and exact-corner rays.
   CHECK(lineOfSightClear(g_grid, Vec2f(5.25f, 1.0f), CellCoord{10, 10}));   // target itself
   CHECK_FALSE(lineOfSightClear(g_grid, Vec2f(5.25f, 1.0f), CellCoord{10, 15}));  // behind it
@@ -481,7 +482,7 @@ TEST_CASE("VIEW-V12 refused inputs: parameters, unconfigured generator, stale or
   REQUIRE(fresh.configure(ViewParams{}) == ViewParamsError::ok);
   CHECK(fresh.generate(g_grid, g_objects, g_set) == GenerateStatus::ok);
   // The map changed after the object refresh: the ids may be wrong, so nothing is generated.
-  g_grid.setLabel(CellCoord{10, 10}, CellLabel::occupied);
+  paint(g_grid, CellCoord{10, 10}, CellLabel::occupied);
   CHECK(fresh.generate(g_grid, g_objects, g_set) == GenerateStatus::map_stale);
   CHECK(g_set.empty());
   REQUIRE(makeBox(g_other, 30.0f, 0.5f));
