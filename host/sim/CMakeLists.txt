@@ -14,5 +14,16 @@ target_link_libraries(uvp_sim
   PRIVATE yaml-cpp PkgConfig::UVP_CAIRO uvp_host_flags)
 target_compile_options(uvp_sim PRIVATE -Wshadow -Wpedantic)
 
+# The real firmware behind the Autonomy boundary (FlightApp + Explorer over the in-process bus).
+add_library(uvp_sim_firmware STATIC firmware_autonomy.cpp)
+target_link_libraries(uvp_sim_firmware
+  PUBLIC uvp_sim uvp_replay uvp_exec uvp_mission uvp_hal uvp_protocols PRIVATE uvp_host_flags)
+
+# --can IFACE: the simulator's side of the real protocol on SocketCAN; its map comes from
+# replaying the recorded traffic through the firmware core (uvp_replay, host/replay/).
+add_library(uvp_sim_can STATIC can_autonomy.cpp)
+target_link_libraries(uvp_sim_can
+  PUBLIC uvp_sim uvp_replay uvp_hal_socketcan uvp_protocols PRIVATE uvp_host_flags)
+
 add_executable(uvp-sim main.cpp)
-target_link_libraries(uvp-sim PRIVATE uvp_sim uvp_host_flags)
+target_link_libraries(uvp-sim PRIVATE uvp_sim uvp_sim_firmware uvp_sim_can uvp_replay uvp_host_flags)

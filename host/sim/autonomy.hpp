@@ -103,6 +103,10 @@ class Autonomy {
   // Heap allocations the autonomy made after its initialisation, or -1 when it does not know
   // (the runner then counts the allocations made inside step() calls on its thread).
   virtual std::int64_t heapAllocationsAfterInit() const { return -1; }
+  // The autonomy's own counters as one JSON object (for diagnosis; "{}" when it has none).
+  virtual std::string diagnosticsJson() const { return "{}"; }
+  // Writes the mission's bus traffic as a candump -l log; false when the autonomy has none.
+  virtual bool writeBusLog(const std::string& /*path*/) const { return false; }
   // A short name for reports ("firmware", "scripted test driver").
   virtual std::string name() const = 0;
 };

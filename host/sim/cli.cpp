@@ -37,12 +37,16 @@ double parseDouble(const std::string& flag, const std::string& v) {
 
 std::string usageText() {
   return "usage: uvp-sim [WORLD.yaml] [--seed N] [--out DIR] [--noise none|default|harsh]\n"
-         "               [--max-time S] [--seeds A..B] [--shard i/n] [--can IFACE]\n"
+         "               [--max-time S] [--seeds A..B] [--shard i/n] [--can IFACE [--time-scale K]]\n"
          "               [--autonomy NAME] [--current N,E] [--stop-on-collision] [--quiet]\n"
+         "               [--write-fw-config FILE]\n"
          "  WORLD.yaml  world file (../shared/worlds/FORMAT.md); default: built-in single-block\n"
          "  --seeds A..B  campaign over seeds A to B inclusive; --shard i/n runs every n-th (0 <= i < n)\n"
          "  --autonomy    'firmware' (default) or a test driver such as 'scripted'\n"
-         "  --current N,E constant water current [m/s]\n";
+         "  --current N,E constant water current [m/s]\n"
+         "  --can IFACE   play navigation, sonar head and commander on SocketCAN IFACE for a\n"
+         "                separately running uvp-fw (same --time-scale K on both; K > 1 is a test aid)\n"
+         "  --write-fw-config FILE  write the uvp-fw config for this world and seed, then exit\n";
 }
 
 CliOptions parseCli(const std::vector<std::string>& a) {
@@ -93,6 +97,13 @@ CliOptions parseCli(const std::vector<std::string>& a) {
       if (o.can_iface.empty() || o.can_iface.size() >= 16) {
         throw UsageError("--can: interface name must have 1 to 15 characters");
       }
+    } else if (f == "--time-scale") {
+      const std::uint64_t k = parseU64(f, value());
+      if (k < 1 || k > 1000) throw UsageError("--time-scale: expected an integer 1..1000");
+      o.time_scale = static_cast<std::int32_t>(k);
+    } else if (f == "--write-fw-config") {
+      o.write_fw_config = value();
+      if (o.write_fw_config.empty()) throw UsageError("--write-fw-config: empty file name");
     } else if (f == "--autonomy") {
       o.autonomy = value();
     } else if (f == "--current") {
@@ -113,6 +124,8 @@ CliOptions parseCli(const std::vector<std::string>& a) {
     }
   }
   if (have_shard && !o.campaign) throw UsageError("--shard needs --seeds A..B");
+  if (o.time_scale != 1 && o.can_iface.empty()) throw UsageError("--time-scale needs --can IFACE");
+  if (o.campaign && !o.can_iface.empty()) throw UsageError("--can runs one mission: no --seeds");
   return o;
 }
 
@@ -138,6 +151,11 @@ void writeRunOutputs(const World& world, const Autonomy& autonomy, const RunResu
   FloatLayer risk;
   if (autonomy.riskLayer(risk)) writeRiskFigure(world, risk, dir + "/risk.png");
   writeTrajectoryCsv(run, dir + "/trajectory.csv");
+  (void)autonomy.writeBusLog(dir + "/bus.log");  // only autonomies that speak CAN have one
+  {
+    std::ofstream diag(dir + "/autonomy.json");
+    diag << autonomy.diagnosticsJson() << "\n";
+  }
   if (d.grid && d.grid->configured() && !run.trajectory.empty()) {
     // Planning query: from where the mission ended back to where it started (the return leg).
     const auto& end = run.trajectory.back().nav_ne;
@@ -257,17 +275,18 @@ int runCli(int argc, char** argv, const std::vector<AutonomyFactory>& factories)
       std::cout << usageText();
       return 0;
     }
+    const std::string wanted = opt.can_iface.empty() ? opt.autonomy : std::string(kCanAutonomyName);
     for (const auto& f : factories) {
-      if (f.name == opt.autonomy) factory = &f;
+      if (f.name == wanted) factory = &f;
+    }
+    if (!factory && !opt.can_iface.empty()) {
+      throw UsageError("--can: the SocketCAN mode is not linked into this build");
     }
     if (!factory) {
       std::string names;
       for (const auto& f : factories) names += (names.empty() ? "" : ", ") + f.name;
       throw UsageError("--autonomy: '" + opt.autonomy + "' is not linked into this build (available: " +
                        (names.empty() ? "none" : names) + ")");
-    }
-    if (!opt.can_iface.empty()) {
-      throw UsageError("--can: the SocketCAN mode is not available in this build yet");
     }
     world = opt.world_path.empty() ? builtinWorld() : loadWorldFile(opt.world_path);
   } catch (const UsageError& e) {
@@ -297,6 +316,13 @@ int runCli(int argc, char** argv, const std::vector<AutonomyFactory>& factories)
     ro.max_time_s = opt.max_time_s;
     ro.current_ne = opt.current_ne;
     ro.stop_on_collision = opt.stop_on_collision;
+    if (!opt.write_fw_config.empty()) {
+      if (!factory->fw_config) throw UsageError("--write-fw-config: autonomy '" + factory->name + "' has no firmware config");
+      std::ofstream f(opt.write_fw_config);
+      f << factory->fw_config(MissionRunner(world, ro).setup());
+      if (!f) throw std::runtime_error(opt.write_fw_config + ": cannot write");
+      return 0;
+    }
     auto last_print = std::chrono::steady_clock::now();
     if (!opt.quiet) {
       ro.progress_interval_s = 10.0;
@@ -312,6 +338,12 @@ int runCli(int argc, char** argv, const std::vector<AutonomyFactory>& factories)
     MissionRunner runner(world, ro);
     const RunResult r = runner.run(*a);
     writeRunOutputs(world, *a, r, opt.out_dir);
+    if (factory->fw_config) {
+      // The firmware's configuration beside bus.log, so that uvp-replay can reproduce the run.
+      std::ofstream f(opt.out_dir + "/fw.conf");
+      f << factory->fw_config(runner.setup());
+      if (!f) throw std::runtime_error(opt.out_dir + "/fw.conf: cannot write");
+    }
     const Metrics& m = r.metrics;
     std::cerr << "[uvp-sim] " << world.name << " seed " << m.seed << ": " << endReasonName(m.end_reason) << " ("
               << r.message << ") after " << m.mission_time_s << " s simulated in " << r.wall_time_s

@@ -2,8 +2,8 @@
 // autonomy can be registered by whoever links it (the executable's main() only registers).
 //
 //   uvp-sim [WORLD.yaml] [--seed N] [--out DIR] [--noise none|default|harsh] [--max-time S]
-//           [--seeds A..B] [--shard i/n] [--can IFACE] [--autonomy NAME] [--current N,E]
-//           [--stop-on-collision] [--quiet]
+//           [--seeds A..B] [--shard i/n] [--can IFACE [--time-scale K]] [--autonomy NAME]
+//           [--current N,E] [--stop-on-collision] [--quiet] [--write-fw-config FILE]
 //
 // Exit codes: 0 the mission(s) ran to an end and metrics were written; 2 bad input (one line on
 // stderr); 1 anything else (output not writable, autonomy refused the mission).
@@ -38,6 +38,8 @@ struct CliOptions {
   std::uint64_t seed_first = 0, seed_last = 0;
   std::uint32_t shard_index = 0, shard_count = 1;  // 0 <= index < count
   std::string can_iface;            // empty: in-process
+  std::int32_t time_scale = 1;      // --can only, TEST AID: mission time = CLOCK_MONOTONIC * K
+  std::string write_fw_config;      // write the firmware config for this world/seed and exit
   std::string autonomy = "firmware";
   V2 current_ne{0, 0};
   bool stop_on_collision = false;
@@ -59,7 +61,12 @@ struct AutonomyFactory {
   std::string name;
   bool test_driver = false;
   std::function<std::unique_ptr<Autonomy>(const World&, const CliOptions&)> make;
+  // For the firmware: its uvp-fw config file text for a mission setup. When set, a single run
+  // writes it to DIR/fw.conf (uvp-replay reads it) and --write-fw-config uses it.
+  std::function<std::string(const MissionSetup&)> fw_config;
 };
+// In --can mode runCli uses the factory named kCanAutonomyName (the real protocol on SocketCAN).
+inline constexpr const char* kCanAutonomyName = "can";
 
 // Writes metrics.json, map.png, map.svg, risk.png (when the autonomy gives a risk layer),
 // trajectory.csv and a map snapshot with a planning query (when it gives a grid) into dir.

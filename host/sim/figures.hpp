@@ -42,7 +42,7 @@ void writeHistogramFigure(const std::vector<double>& a, const std::string& a_tit
                           const std::vector<double>& b, const std::string& b_title,
                           const std::string& title, const std::string& path);
 
-// Map snapshot and planning query (/work/notes snapshot format, ROS map_server compatible):
+// Map snapshot and planning query (format: firmware/core/map/sdd.md "Snapshot format", ROS map_server compatible):
 // <stem>.pgm, <stem>.labels.pgm, <stem>.yaml, <stem>.query.yaml in `dir`.
 void writeMapSnapshot(const Grid& grid, const std::string& dir, const std::string& stem,
                       const Vec2f& start_ne, const Vec2f& goal_ne, float vehicle_radius_m,

@@ -1,15 +1,43 @@
-// uvp-sim: the closed-loop simulator. This executable registers the autonomies linked into it;
-// the firmware's in-process autonomy is registered here as "firmware" once it is connected.
-// Until then only the scripted test driver exists, and only behind --autonomy scripted.
+// uvp-sim: the closed-loop simulator. The default autonomy is the flight firmware itself
+// (FlightApp + Explorer over the in-process CAN bus); the scripted test driver exists only behind
+// --autonomy scripted, to exercise the simulator without the firmware. With --can IFACE the
+// firmware is a separate uvp-fw process on that SocketCAN interface (CanAutonomy).
+#include "host/replay/replay.hpp"
+#include "host/sim/can_autonomy.hpp"
 #include "host/sim/cli.hpp"
+#include "host/sim/firmware_autonomy.hpp"
 #include "host/sim/scripted_autonomy.hpp"
 
 int main(int argc, char** argv) {
   using namespace uvp::sim;
+  // The uvp-fw config file of the firmware the simulator flies (fw.conf beside bus.log).
+  auto fw_config = [](const MissionSetup& setup) {
+    return uvp::replay::formatFwConfig(uvp::replay::fwConfigForSetup(setup));
+  };
   std::vector<AutonomyFactory> factories;
+  // The default: the flight firmware itself, over the in-process CAN bus.
   factories.push_back(AutonomyFactory{
-      "scripted", true, [](const World& w, const CliOptions&) -> std::unique_ptr<Autonomy> {
+      "firmware", false,
+      [](const World&, const CliOptions&) -> std::unique_ptr<Autonomy> {
+        return std::make_unique<FirmwareAutonomy>();
+      },
+      fw_config});
+  // --can IFACE: uvp-fw as a separate process, the real protocol over SocketCAN.
+  factories.push_back(AutonomyFactory{
+      kCanAutonomyName, false,
+      [](const World&, const CliOptions& o) -> std::unique_ptr<Autonomy> {
+        CanAutonomyOptions co;
+        co.iface = o.can_iface;
+        co.time_scale = o.time_scale;
+        co.quiet = o.quiet;
+        return std::make_unique<CanAutonomy>(co);
+      },
+      fw_config});
+  factories.push_back(AutonomyFactory{
+      "scripted", true,
+      [](const World& w, const CliOptions&) -> std::unique_ptr<Autonomy> {
         return std::make_unique<ScriptedCircuitAutonomy>(w);
-      }});
+      },
+      nullptr});
   return runCli(argc, argv, factories);
 }

@@ -9,4 +9,28 @@ if(TARGET uvp-sim)
   add_test(NAME sim_cli_bad_input_exit_2
            COMMAND sh -c "mkdir -p '${_out}' && '$<TARGET_FILE:uvp-sim>' --autonomy scripted --noise loud 2>'${_out}/bad.err'; rc=$?; test $rc -eq 2 && test $(wc -l < '${_out}/bad.err') -eq 1")
   set_tests_properties(sim_cli_scripted_single_block sim_cli_bad_input_exit_2 PROPERTIES LABELS sim TIMEOUT 120)
+
+  # Assertions on run outputs (metrics.json keys, label grids cell by cell).
+  find_package(nlohmann_json 3 REQUIRED)
+  add_executable(check_run check_run.cpp)
+  target_link_libraries(check_run PRIVATE nlohmann_json::nlohmann_json uvp_host_flags)
+  set_target_properties(check_run PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+
+  # (a) The firmware flies the single block in-process (issue 7): complete, no collision,
+  # coverage >= 0.95 from ground truth. A few seconds of wall time.
+  add_test(NAME sim_mission_single_block
+           COMMAND sh -c "rm -rf '${_out}/mission' && '$<TARGET_FILE:uvp-sim>' --quiet --seed 1 --out '${_out}/mission' && '$<TARGET_FILE:check_run>' metrics '${_out}/mission/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.95")
+  # (b) Replaying the mission's bus.log through the firmware core reproduces the simulator's
+  # final label grid cell by cell (REP-01), and every firmware frame of the recording.
+  if(TARGET uvp-replay)
+    add_test(NAME sim_replay_reproduces_final_map
+             COMMAND sh -c "rm -rf '${_out}/replay-src' '${_out}/replay' && '$<TARGET_FILE:uvp-sim>' --quiet --seed 3 --out '${_out}/replay-src' && '$<TARGET_FILE:uvp-replay>' '${_out}/replay-src/bus.log' --out '${_out}/replay' --quiet && '$<TARGET_FILE:check_run>' same-labels '${_out}/replay-src/snapshot_final.labels.pgm' '${_out}/replay/snapshot_final.labels.pgm' && '$<TARGET_FILE:check_run>' replay-identical '${_out}/replay/replay.json' && test -s '${_out}/replay/map.png' && grep -q '\"final_state\": \"complete\"' '${_out}/replay/replay.json'")
+    # Bad input: a missing log exits 2 with one line.
+    add_test(NAME sim_replay_bad_input_exit_2
+             COMMAND sh -c "mkdir -p '${_out}' && '$<TARGET_FILE:uvp-replay>' '${_out}/no-such.log' --out '${_out}/replay-bad' 2>'${_out}/replay-bad.err'; rc=$?; test $rc -eq 2 && test $(wc -l < '${_out}/replay-bad.err') -eq 1")
+    set_tests_properties(sim_replay_reproduces_final_map sim_replay_bad_input_exit_2 PROPERTIES LABELS sim TIMEOUT 120)
+
+    uvp_add_unit_test(test_time_scale_replay test_time_scale_replay.cpp LIBS uvp_replay uvp_exec uvp_hal)
+  endif()
+  set_tests_properties(sim_mission_single_block PROPERTIES LABELS sim TIMEOUT 120)
 endif()

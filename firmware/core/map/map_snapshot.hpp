@@ -1,4 +1,4 @@
-// Map snapshot export in ROS map_server format plus a label layer (/work/notes/snapshot_format.md,
+// Map snapshot export in ROS map_server format plus a label layer (format: firmware/core/map/sdd.md "Snapshot format",
 // the contract shared with uvp-sim and uvp-plancheck):
 //   <stem>.pgm         P5, maxval 255, width = cells_east, height = cells_north, row 0 = the
 //                      northernmost row; 0 = occupied/viewed, 254 = empty, 205 = unknown

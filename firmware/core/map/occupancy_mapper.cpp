@@ -126,6 +126,12 @@ IntegrateResult OccupancyMapper::integrateBeam(const Beam& beam) {
     bump(counters_.beams_rejected);
     return r;
   }
+  return integrateProjected(pb);
+}
+
+IntegrateResult OccupancyMapper::integrateProjected(const ProjectedBeam& pb) {
+  IntegrateResult r;
+  if (grid_ == nullptr) return r;
   Grid& g = *grid_;
   const GridGeometry& geo = g.geometry();
 
@@ -157,40 +163,72 @@ IntegrateResult OccupancyMapper::integrateBeam(const Beam& beam) {
   std::int32_t n_pending = 0;  // <= cells on the walk <= pending_.size()
   // Free cells (the hot path): saturating increment; the label is recomputed in place, and the
   // full relabel (neighbours, revision) runs only when it changes.
-  auto free_cell = [&](std::int32_t idx) UVP_MAP_ALWAYS_INLINE {
-    Cell& k = g.cell(idx);
+  // Every beam stops at the first confirmed surface cell on its way (at least
+  // kSurfaceMinHits detections and labelled occupied by tau): a missed echo or a
+  // detection beyond a known surface is far likelier a sensor error than water seen through
+  // it, and letting it through would clear the inside of the structure and pull the surface
+  // normals (and so the viewpoints) into it. Unconfirmed cells (outliers in open water) are
+  // still cleared by passing beams, as the paper's counting intends (sdd.md, MAP-14).
+  bool stopped_at_surface = false;
+  // Fast path for the common free cell, already empty: labels are consistent at the start of
+  // every beam (MAP-08), so its counters give "empty"; one more pass only lowers tau, so it
+  // stays empty and needs no relabel; and a confirmed surface is occupied by tau, so it is
+  // none. One byte compare instead of the surface test and the tau products.
+  Cell* const cells = &g.cell(0);
+  auto indexOf = [cells](const Cell& k) { return static_cast<std::int32_t>(&k - cells); };
+  auto free_cell = [&](Cell& k) UVP_MAP_ALWAYS_INLINE {
+    if (__builtin_expect(k.label == CellLabel::empty, 1)) {
+      if (k.empty_count != kCounterMax) {
+        ++k.empty_count;
+      } else {
+        ++saturated;
+      }
+      return true;
+    }
+    if (k.occupied_count >= kSurfaceMinHits && occupiedByTau(k)) {
+      stopped_at_surface = true;
+      return false;
+    }
     if (k.empty_count != kCounterMax) {
       ++k.empty_count;
     } else {
       ++saturated;
     }
-    if (k.label != countLabel(k)) pending[n_pending++] = idx;
+    if (k.label != countLabel(k)) pending[n_pending++] = indexOf(k);
     return true;
   };
-  auto hit_cell = [&](std::int32_t idx) UVP_MAP_ALWAYS_INLINE {
-    Cell& k = g.cell(idx);
+  auto hit_cell = [&](Cell& k) UVP_MAP_ALWAYS_INLINE {
     if (k.occupied_count < kCounterMax) {
       ++k.occupied_count;
     } else {
       ++saturated;
     }
-    if (k.label != countLabel(k)) pending[n_pending++] = idx;
+    if (k.label != countLabel(k)) pending[n_pending++] = indexOf(k);
     return true;
   };
-  auto shadow_cell = [&](std::int32_t idx) UVP_MAP_ALWAYS_INLINE {
-    Cell& k = g.cell(idx);
-    if (k.occupied_count == 0 && k.empty_count == 0 && (k.flags & kCellOccluded) == 0) {
+  // Shadow cells: only a never-observed, unmarked cell changes, and (labels being consistent)
+  // exactly those are labelled unseen; in steady state the shadow is already marked, so the
+  // label byte alone decides (the counters and flags are read only for unseen cells).
+  auto shadow_cell = [&](Cell& k) UVP_MAP_ALWAYS_INLINE {
+    if (k.label == CellLabel::unseen && k.occupied_count == 0 && k.empty_count == 0 &&
+        (k.flags & kCellOccluded) == 0) {
       k.flags = static_cast<std::uint8_t>(k.flags | kCellOccluded);
       ++marks;
-      pending[n_pending++] = idx;
+      pending[n_pending++] = indexOf(k);
     }
     return true;
   };
-  const TraceInfo walk = walkSegmentSplit(plan, hit_step, free_cell, hit_cell, shadow_cell);
+  const TraceInfo walk =
+      walkSegmentSplitElements(plan, hit_step, cells, free_cell, hit_cell, shadow_cell);
   for (std::int32_t i = 0; i < n_pending; ++i) relabel(geo.coordOf(pending[i]));
   counters_.cells_traversed += static_cast<std::uint64_t>(walk.cells);
-  counters_.empty_updates += static_cast<std::uint64_t>(free_cells);
-  if (hit_step >= 0) bump(counters_.occupied_updates);
+  if (stopped_at_surface) {
+    bump(counters_.beams_stopped_at_surface);
+    counters_.empty_updates += static_cast<std::uint64_t>(walk.cells > 0 ? walk.cells - 1 : 0);
+  } else {
+    counters_.empty_updates += static_cast<std::uint64_t>(free_cells);
+  }
+  if (hit_step >= 0 && !stopped_at_surface) bump(counters_.occupied_updates);
   counters_.saturated_updates += saturated;
   counters_.occluded_marks += marks;
   return r;

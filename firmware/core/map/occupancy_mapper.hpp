@@ -7,11 +7,15 @@
 //   cells before the detection  empty_count += 1 (saturating at 65535)
 //   the detected cell           occupied_count += 1 (saturating)
 //   cells behind it, to maximum range, with both counters zero: occluded mark
-// and every touched cell's label is recomputed:
+// and every touched cell whose label can change is recomputed (a pass through an empty cell
+// cannot change it: that is the hot path, a counter increment; see sdd.md, MAP-15):
 //   occ + empty > 0 : occupied if tau = occ / (occ + empty) > tau_threshold, else empty;
 //                     an occupied cell with the camera flag is viewed
 //   else occluded mark : occplane if a 4-neighbour is empty, else occluded
 //   else unseen
+// Every beam stops at the first confirmed surface cell on its way (>= 3 detections and occupied
+// by tau): a miss or a detection beyond a known surface is a sensor error, not
+// a look through the structure. Unconfirmed cells (open-water outliers) still clear.
 // When a cell turns to or from empty, its four neighbours are recomputed (their occplane status
 // depends on it). Labels change only through Grid::setLabel (bumps the revision).
 //
@@ -89,6 +93,7 @@ struct MapperCounters {
   std::uint64_t beams_outside_box = 0;  // accepted but wholly outside the box
   std::uint64_t cells_traversed = 0;    // cells visited by beam traversals
   std::uint64_t empty_updates = 0;
+  std::uint64_t beams_stopped_at_surface = 0;  // beams cut at a confirmed surface cell
   std::uint64_t occupied_updates = 0;
   std::uint64_t occluded_marks = 0;     // cells newly marked occluded
   std::uint64_t saturated_updates = 0;  // increments lost to a saturated counter
@@ -102,6 +107,10 @@ struct MapperCounters {
 class OccupancyMapper {
  public:
   static constexpr std::uint16_t kCounterMax = UINT16_MAX;
+  // A cell with at least this many detections that is occupied by tau is a confirmed surface:
+  // beams stop there (see integrateBeam). Passes do not unconfirm it below the tau threshold:
+  // the face cells of a wall are grazed by the beams that hit their neighbours.
+  static constexpr std::uint16_t kSurfaceMinHits = 3;
 
   // Checks `params` and binds `grid` (which must already be configured; its cells are left as
   // they are). On error the mapper keeps its previous state. O(1).
@@ -111,6 +120,11 @@ class OccupancyMapper {
   // Filters, projects and traces one beam, updating counters and labels.
   // O(cells on the beam) ~ 2 * max_range / resolution, plus O(1) per label change.
   IntegrateResult integrateBeam(const Beam& beam);
+  // The second half of integrateBeam: traces and counts a beam that a BeamFilter configured
+  // like filter() has accepted and projected (for callers that filter elsewhere, e.g. a
+  // replay, and for the like-for-like comparison with OctoMap in uvp-bench). Not counted in
+  // beams_in or the filter's counts. Same complexity as integrateBeam.
+  IntegrateResult integrateProjected(const ProjectedBeam& pb);
 
   // Marks the obstacle cells the camera sees from `pose`. O(F * L) with F the footprint cells
   // ((2 max_range / res + 2)^2 bounding square) and L the line-of-sight length in cells.

@@ -9,24 +9,32 @@
 // the segment is in just after the start / just before the end (direction-aware), so a segment
 // ending on an edge does not spill into the next cell.
 //
-// Bounded grid: the segment is first clipped to the box (Liang-Barsky); parts outside are never
-// visited, and no visited index is ever out of bounds. The number of cells is known before the
-// walk: 1 + |dn| + |de| between the clipped end cells, at most 2 * kMaxGridSideCells - 1. The
-// walk takes exactly that many steps, and its north/east decision is forced once one axis has
-// no steps left, so rounding can never push it past the end cell or out of the box.
+// Bounded grid: the segment is first clipped to the box (Liang-Barsky; skipped when both
+// endpoints are strictly inside); parts outside are never visited, and no visited index is ever
+// out of bounds. The number of cells is known before the walk: 1 + |dn| + |de| between the
+// clipped end cells, at most 2 * kMaxGridSideCells - 1, and the walk takes exactly that many
+// steps, never leaving the rectangle of its first and last cells.
 //
 // Refused: non-finite coordinates (TraceStatus::non_finite), and coordinates farther than
 // kTraceLimitCells cells from the box origin (TraceStatus::out_of_range; a sonar beam is
 // ~40 cells, so such input is corrupt, and refusing it keeps the arithmetic exact enough).
 //
 // Two phases, so a caller can look at the clipped plan before it walks:
-//   planSegment()  O(1): clipping and set-up in double (~40 flops, three divisions).
-//   walkSegmentSplit()  O(cells): per cell a sign mask of the crossing-parameter difference,
-//                  two masked adds (branch-free), then the visitor; the walk can be split
-//                  in three runs with three visitors (free / hit / shadow for a sonar beam).
-// The crossing parameters are kept as one 64-bit fixed-point difference (2^-50 of the segment
-// parameter, i.e. < 1e-10 cell over the longest allowed segment), which keeps the loop's
-// dependency chain to a few integer operations.
+//   planSegment()  O(1): clipping and set-up in double (one division in the common case).
+//   walkSegmentSplit()  O(cells): the walk can be split in three runs with three visitors
+//                  (free / hit / shadow for a sonar beam); walkSegmentSplitElements() is the
+//                  same walk handing the visitors array elements instead of indices.
+// Two ways to walk the same chain, chosen by the plan:
+//   closed form (normal case): the number of north steps among the first k is
+//                  floor((x0 + k q) / 2^48), so a step is two adds, a shift and a multiply,
+//                  with no decision and no loop-carried chain beyond the two adds. The plan
+//                  checks that the count starts at 0 and ends at exactly steps_north, which
+//                  keeps the chain inside the start/end rectangle; otherwise:
+//   stepwise (fallback, and for tests): Amanatides-Woo on one 64-bit fixed-point difference
+//                  of crossing parameters (2^-50), a branch-free sign-mask step, forced once
+//                  one axis has no steps left, so rounding can never leave the rectangle.
+// Both agree with the brute-force reference (MAP-04), and with each other except possibly at
+// exact corner ties, where either side cell is correct.
 //
 // Beam width: the map traces one ray per beam along the beam axis (see sdd.md, "Choices").
 // No allocation. Pure functions: thread-safe on distinct visitors.
@@ -57,6 +65,9 @@ struct TracePlan {
   TraceStatus status = TraceStatus::no_grid;
   bool clipped_start = false;  // from_ne was outside the box
   bool clipped_end = false;    // to_ne was outside the box
+  // Closed form of the same chain (see LinearWalker): after k steps, ((lin_x0 + k * lin_q)
+  // >> kLinearShift) of them were north. Valid only when lin_ok (checked at planning time).
+  bool lin_ok = false;
   std::int32_t first_index = 0;  // linear index of the first cell
   std::int32_t last_index = 0;   // linear index of the last cell
   std::int32_t steps = 0;        // cells - 1
@@ -72,6 +83,8 @@ struct TracePlan {
   std::int64_t diff = 0;         // fixed point: t(next north crossing) - t(next east crossing)
   std::int64_t delta_north = 0;  // fixed point t between north crossings
   std::int64_t delta_east = 0;
+  std::int64_t lin_x0 = 0;
+  std::int64_t lin_q = 0;
 
   std::int32_t cells() const { return status == TraceStatus::ok ? steps + 1 : 0; }
 };
@@ -87,6 +100,8 @@ struct TraceInfo {
 namespace detail {
 inline constexpr double kFixedOne = 1125899906842624.0;  // 2^50
 inline constexpr double kFixedMaxT = 8.0;                // clamp: beyond the segment anyway
+inline constexpr int kLinearShift = 48;                   // closed-form fraction bits
+inline constexpr double kLinearOne = 281474976710656.0;   // 2^48
 
 inline std::int64_t toFixed(double t) {
   if (!(t < kFixedMaxT)) t = kFixedMaxT;  // also +inf
@@ -113,6 +128,13 @@ __attribute__((always_inline)) inline std::int32_t edgeAwareCell(double x, doubl
   return f;
 }
 
+// A plan that only carries a status (refusals, misses).
+inline TracePlan statusPlan(TraceStatus s) {
+  TracePlan p;
+  p.status = s;
+  return p;
+}
+
 // Liang-Barsky clip of p(t) = a + t d, t in [t0, t1], to the slab [0, hi], with inv_d = 1/d
 // (unused when d == 0). False if empty.
 __attribute__((always_inline)) inline bool clipSlab(double a, double d, double inv_d, double hi,
@@ -127,14 +149,20 @@ __attribute__((always_inline)) inline bool clipSlab(double a, double d, double i
 }  // namespace detail
 
 // Clips and prepares the segment. O(1). Never fails other than by the status it returns.
-inline TracePlan planSegment(const GridGeometry& geo, const Vec2f& from_ne, const Vec2f& to_ne) {
-  TracePlan p;
+// Always inlined: the caller's walk then starts without a call and a TracePlan round trip
+// through memory, and the set-up overlaps the caller's own work (the beam projection).
+// `closed_form` = false forces the stepwise walk (for tests that compare the two walks).
+__attribute__((always_inline)) inline TracePlan planSegment(const GridGeometry& geo,
+                                                            const Vec2f& from_ne,
+                                                            const Vec2f& to_ne,
+                                                            bool closed_form = true) {
+  // The plan is assembled at the end, every field assigned: no block clear of the whole
+  // struct on the hot path (a `rep stos` costs as much as a dozen cells).
   const std::int32_t rows = geo.cells_north, cols = geo.cells_east;
-  if (rows <= 0 || cols <= 0 || !(geo.resolution_m > 0.0f)) return p;
-  if (!isFinite(from_ne) || !isFinite(to_ne)) {
-    p.status = TraceStatus::non_finite;
-    return p;
+  if (rows <= 0 || cols <= 0 || !(geo.resolution_m > 0.0f)) {
+    return detail::statusPlan(TraceStatus::no_grid);
   }
+  if (!isFinite(from_ne) || !isFinite(to_ne)) return detail::statusPlan(TraceStatus::non_finite);
   const double res = static_cast<double>(geo.resolution_m);
   const double inv_res = 1.0 / res;
   const double on = static_cast<double>(geo.origin_ne.x()), oe = static_cast<double>(geo.origin_ne.y());
@@ -144,29 +172,39 @@ inline TracePlan planSegment(const GridGeometry& geo, const Vec2f& from_ne, cons
   const double by = (static_cast<double>(to_ne.y()) - oe) * inv_res;
   if (std::fabs(ax) > kTraceLimitCells || std::fabs(ay) > kTraceLimitCells ||
       std::fabs(bx) > kTraceLimitCells || std::fabs(by) > kTraceLimitCells) {
-    p.status = TraceStatus::out_of_range;
-    return p;
+    return detail::statusPlan(TraceStatus::out_of_range);
   }
   const double dx = bx - ax, dy = by - ay;  // x = north, y = east, in cells
-  // 1/dx from the metre difference: this division does not wait for 1/res.
+  // 1/dx from the metre difference (exact zero for a zero difference), so that it does not
+  // wait for 1/res. Needed only for clipping and for the stepwise walk, both rare: the two
+  // divisions are made only then.
   const double dx_m = static_cast<double>(to_ne.x()) - static_cast<double>(from_ne.x());
   const double dy_m = static_cast<double>(to_ne.y()) - static_cast<double>(from_ne.y());
-  const double inv_dx = dx != 0.0 && dx_m != 0.0 ? res / dx_m : 0.0;
-  const double inv_dy = dy != 0.0 && dy_m != 0.0 ? res / dy_m : 0.0;
-  p.ax = ax;
-  p.ay = ay;
-  p.dx = dx;
-  p.dy = dy;
-  double t0 = 0.0, t1 = 1.0;
-  if (!detail::clipSlab(ax, dx, inv_dx, static_cast<double>(rows), t0, t1) ||
-      !detail::clipSlab(ay, dy, inv_dy, static_cast<double>(cols), t0, t1)) {
-    p.status = TraceStatus::missed_box;
-    return p;
+  auto invDx = [&] { return dx != 0.0 && dx_m != 0.0 ? res / dx_m : 0.0; };
+  auto invDy = [&] { return dy != 0.0 && dy_m != 0.0 ? res / dy_m : 0.0; };
+  bool clipped_start = false, clipped_end = false;
+  const double hi_x = static_cast<double>(rows), hi_y = static_cast<double>(cols);
+  double sx = ax, sy = ay, ex = bx, ey = by;
+  // Both endpoints strictly inside (the common case for a sonar beam): nothing to clip.
+  if (!(ax > 0.0 && ax < hi_x && ay > 0.0 && ay < hi_y && bx > 0.0 && bx < hi_x && by > 0.0 &&
+        by < hi_y)) {
+    const double inv_dx = invDx(), inv_dy = invDy();
+    double t0 = 0.0, t1 = 1.0;
+    if (!detail::clipSlab(ax, dx, inv_dx, hi_x, t0, t1) ||
+        !detail::clipSlab(ay, dy, inv_dy, hi_y, t0, t1)) {
+      return detail::statusPlan(TraceStatus::missed_box);
+    }
+    clipped_start = t0 > 0.0;
+    clipped_end = t1 < 1.0;
+    if (clipped_start) {
+      sx = ax + t0 * dx;
+      sy = ay + t0 * dy;
+    }
+    if (clipped_end) {
+      ex = ax + t1 * dx;
+      ey = ay + t1 * dy;
+    }
   }
-  p.clipped_start = t0 > 0.0;
-  p.clipped_end = t1 < 1.0;
-  const double sx = p.clipped_start ? ax + t0 * dx : ax, sy = p.clipped_start ? ay + t0 * dy : ay;
-  const double ex = p.clipped_end ? ax + t1 * dx : bx, ey = p.clipped_end ? ay + t1 * dy : by;
 
   const std::int32_t n = detail::edgeAwareCell(sx, dx, true, rows);
   const std::int32_t e = detail::edgeAwareCell(sy, dy, true, cols);
@@ -176,24 +214,93 @@ inline TracePlan planSegment(const GridGeometry& geo, const Vec2f& from_ne, cons
   // A degenerate (sub-ulp) segment on an edge can put the end cell "behind" the start cell.
   if ((n_end - n) * step_n < 0) n_end = n;
   if ((e_end - e) * step_e < 0) e_end = e;
-  p.steps_north = (n_end - n) * step_n;
-  p.steps = p.steps_north + (e_end - e) * step_e;
+  const std::int32_t steps_north = (n_end - n) * step_n;
+  const std::int32_t steps = steps_north + (e_end - e) * step_e;
+  bool lin_ok = false;
+  std::int64_t lin_x0 = 0, lin_q = 0, diff = 0, delta_north = 0, delta_east = 0;
+  // Closed form of the crossing order. With u_n, u_e the distances (in cells) from the start
+  // point to the first north / east grid line ahead, the number of north steps among the
+  // first k is ceil(Z_k) - 1, Z_k = (u_e |dx| + (1 - u_n) |dy| + k |dx|) / (|dx| + |dy|)
+  // (the k-th crossing is north iff the n-th north line comes before the (k - n + 1)-th east
+  // line; ties go east, as in the stepwise walk). Z_k grows by |dx| / (|dx| + |dy|) <= 1 per
+  // step, so the count grows by 0 or 1: a 4-connected chain. In fixed point (2^-48) the
+  // error over the longest walk is < 1e-10 cell across the line, far inside the brute-force
+  // tolerance. Used only when it starts at 0 north steps and ends at exactly steps_north, so
+  // it stays within the start/end cells' rectangle, hence in the box (else: stepwise walk).
+  {
+    const std::int32_t steps_east = steps - steps_north;
+    if (!closed_form) {
+      // stepwise walk requested
+    } else if (steps_north == 0) {
+      lin_ok = true;  // pure east: never north
+      lin_x0 = 0;
+      lin_q = 0;
+    } else if (steps_east == 0) {
+      lin_ok = true;  // pure north: north on every step
+      lin_x0 = static_cast<std::int64_t>(detail::kLinearOne) - 1;
+      lin_q = static_cast<std::int64_t>(detail::kLinearOne);
+    } else {
+      // Z is homogeneous in (|dx|, |dy|): the metre differences serve as well, and the one
+      // division then starts from the inputs instead of waiting for the conversion to cells.
+      const double adx = std::fabs(dx_m), ady = std::fabs(dy_m);
+      const double u_n = std::fabs(static_cast<double>(n + (step_n > 0 ? 1 : 0)) - ax);
+      const double u_e = std::fabs(static_cast<double>(e + (step_e > 0 ? 1 : 0)) - ay);
+      const double inv_sum = detail::kLinearOne / (adx + ady);
+      const double z0 = (u_e * adx + (1.0 - u_n) * ady) * inv_sum;
+      const double q = adx * inv_sum;
+      // z0 in [1, 2^48] and q in [0, 2^48] for a consistent plan; anything else (rounding at
+      // a corner start, or absurd values) falls back to the stepwise walk.
+      if (z0 >= 1.0 && z0 <= detail::kLinearOne && q >= 0.0 && q <= detail::kLinearOne) {
+        const std::int64_t x0 = static_cast<std::int64_t>(z0) - 1;
+        const std::int64_t qi = static_cast<std::int64_t>(q);
+        // steps < 2 * kMaxGridSideCells (2^11) and qi <= 2^48: no overflow.
+        const std::int64_t end_north =
+            (x0 + static_cast<std::int64_t>(steps) * qi) >> detail::kLinearShift;
+        if ((x0 >> detail::kLinearShift) == 0 && end_north == steps_north) {
+          lin_ok = true;
+          lin_x0 = x0;
+          lin_q = qi;
+        }
+      }
+    }
+  }
+  if (!lin_ok) {
+    // The stepwise walk (SegmentWalker): crossing parameters along the original segment
+    // (t in [0, 1]); an axis without steps never decides (the walk forces the other axis),
+    // so its infinities are harmless.
+    const double inv_dx = invDx(), inv_dy = invDy();
+    const double tmax_n =
+        dx != 0.0 ? (static_cast<double>(n + (step_n > 0 ? 1 : 0)) - ax) * inv_dx : HUGE_VAL;
+    const double tmax_e =
+        dy != 0.0 ? (static_cast<double>(e + (step_e > 0 ? 1 : 0)) - ay) * inv_dy : HUGE_VAL;
+    delta_north = detail::toFixed(dx != 0.0 ? std::fabs(inv_dx) : HUGE_VAL);
+    delta_east = detail::toFixed(dy != 0.0 ? std::fabs(inv_dy) : HUGE_VAL);
+    diff = detail::toFixed(tmax_n) - detail::toFixed(tmax_e);
+  }
+  TracePlan p;
+  p.status = TraceStatus::ok;
+  p.clipped_start = clipped_start;
+  p.clipped_end = clipped_end;
+  p.lin_ok = lin_ok;
+  p.first_index = n * cols + e;
+  p.last_index = n_end * cols + e_end;
+  p.steps = steps;
+  p.steps_north = steps_north;
   p.index_step_north = step_n * cols;
   p.index_step_east = step_e;
-  p.first_index = n * cols + e;
   p.first_north = n;
   p.first_east = e;
   p.dir_north = static_cast<std::int8_t>(dx > 0.0 ? 1 : (dx < 0.0 ? -1 : 0));
   p.dir_east = static_cast<std::int8_t>(dy > 0.0 ? 1 : (dy < 0.0 ? -1 : 0));
-  p.last_index = n_end * cols + e_end;
-  // Crossing parameters along the original segment (t in [0, 1]); an axis without steps never
-  // decides (walkSegment forces the other axis), so its infinities are harmless.
-  const double tmax_n = dx != 0.0 ? (static_cast<double>(n + (step_n > 0 ? 1 : 0)) - ax) * inv_dx : HUGE_VAL;
-  const double tmax_e = dy != 0.0 ? (static_cast<double>(e + (step_e > 0 ? 1 : 0)) - ay) * inv_dy : HUGE_VAL;
-  p.delta_north = detail::toFixed(dx != 0.0 ? std::fabs(inv_dx) : HUGE_VAL);
-  p.delta_east = detail::toFixed(dy != 0.0 ? std::fabs(inv_dy) : HUGE_VAL);
-  p.diff = detail::toFixed(tmax_n) - detail::toFixed(tmax_e);
-  p.status = TraceStatus::ok;
+  p.ax = ax;
+  p.ay = ay;
+  p.dx = dx;
+  p.dy = dy;
+  p.diff = diff;
+  p.delta_north = delta_north;
+  p.delta_east = delta_east;
+  p.lin_x0 = lin_x0;
+  p.lin_q = lin_q;
   return p;
 }
 
@@ -222,27 +329,31 @@ namespace detail {
 // The walk's state between cells. step() moves to the next cell of the chain; callers make
 // exactly plan.steps calls. Kept small (the hot loop's registers are scarce).
 struct SegmentWalker {
-  explicit SegmentWalker(const TracePlan& plan)
-      : idx(plan.first_index),
+  // `scale` multiplies every index (1: cell indices; sizeof(T): byte offsets into a T array).
+  SegmentWalker(const TracePlan& plan, std::int64_t scale)
+      : idx(plan.first_index * scale),
         rem_n(plan.steps_north),
         left(plan.steps),
         diff(plan.diff),
         de_neg(-plan.delta_east),
         dd(plan.delta_north + plan.delta_east),
-        ie(plan.index_step_east),
-        di(plan.index_step_north - plan.index_step_east) {}
+        ie(plan.index_step_east * scale),
+        di((plan.index_step_north - plan.index_step_east) * scale) {}
 
   __attribute__((always_inline)) void step() {
     // 0 < rem_n < left: both axes have steps left (one unsigned compare; predictable: true
     // until one axis runs out).
     if (static_cast<std::uint32_t>(rem_n - 1) < static_cast<std::uint32_t>(left - 1)) {
-      // The crossing order decides. The choice is data-dependent, so it is a sign mask, not a
-      // branch; the loop-carried chain is diff -> shift -> and -> add.
+      // The crossing order decides. The choice is data-dependent, so it must not be a branch
+      // (it would mispredict on every other cell): a sign mask selects the north increment.
+      // The east successor does not wait for the mask, so the loop-carried chain is
+      // shift -> and -> add (three cycles).
       const std::int64_t m64 = diff >> 63;  // all ones when the north crossing comes first
-      const std::int32_t m32 = static_cast<std::int32_t>(m64);
-      idx += ie + (di & m32);
-      diff += de_neg + (dd & m64);
-      rem_n += m32;  // -1 on a north step
+      const std::int64_t diff_e = diff + de_neg;
+      const std::int64_t idx_e = idx + ie;
+      diff = diff_e + (dd & m64);
+      idx = idx_e + (di & m64);
+      rem_n += static_cast<std::int32_t>(m64);  // -1 on a north step
     } else if (rem_n > 0) {  // only north left: forced, whatever rounding says
       idx += ie + di;
       --rem_n;
@@ -252,30 +363,50 @@ struct SegmentWalker {
     --left;
   }
 
-  std::int32_t idx, rem_n, left;  // left: steps still to take, rem_n of them north
+  // Indices are 64-bit so that a byte offset needs no sign extension before addressing.
+  std::int64_t idx;
+  std::int32_t rem_n, left;       // left: steps still to take, rem_n of them north
   std::int64_t diff;
   const std::int64_t de_neg, dd;  // east: -delta_east; north: +delta_north (= de_neg + dd)
-  const std::int32_t ie, di;      // east index step; north minus east index step
+  const std::int64_t ie, di;      // east index step; north minus east index step
 };
-}  // namespace detail
+// The same chain from its closed form (TracePlan::lin_*): the north count after k steps is
+// x >> kLinearShift with x advancing by a constant, so there is no decision and no loop-carried
+// chain beyond two adds; the cell index is first + k * east_step + north_count * (north_step -
+// east_step). Used when plan.lin_ok (then the count ends at steps_north and never leaves the
+// start/end rectangle); callers make exactly plan.steps calls.
+struct LinearWalker {
+  LinearWalker(const TracePlan& plan, std::int64_t scale)
+      : idx(plan.first_index * scale),
+        base(plan.first_index * scale),
+        x(plan.lin_x0),
+        q(plan.lin_q),
+        ie(plan.index_step_east * scale),
+        di((plan.index_step_north - plan.index_step_east) * scale) {}
 
-// Walks a planned segment in three runs: `before(index)` for the cells at walk positions
-// [0, split), `at(index)` for the cell at position `split`, `after(index)` for the rest (each
-// `bool f(std::int32_t linear_index)`, false = stop). split < 0 or >= cells: everything goes to
-// `before`. Nothing is visited unless plan.status is ok. O(cells); loop bound plan.steps + 1.
-// (Three loops instead of one visitor with a branch on the position: the branch would
-// mispredict at each change, which costs as much as a few cells.)
-template <typename Before, typename At, typename After>
-TraceInfo walkSegmentSplit(const TracePlan& plan, std::int32_t split, Before&& before, At&& at,
-                           After&& after) {
+  __attribute__((always_inline)) void step() {
+    x += q;
+    base += ie;
+    idx = base + (x >> kLinearShift) * di;
+  }
+
+  std::int64_t idx, base;  // base: first + k * east step (64-bit: see SegmentWalker)
+  std::int64_t x;
+  const std::int64_t q;
+  const std::int64_t ie, di;
+};
+
+// The three runs of walkSegmentSplit over one walker type.
+template <typename Walker, typename Before, typename At, typename After>
+__attribute__((always_inline)) inline TraceInfo walkRuns(const TracePlan& plan, std::int32_t split,
+                                                         std::int64_t scale, Before& before,
+                                                         At& at, After& after) {
   TraceInfo info;
   info.status = plan.status;
   info.clipped_start = plan.clipped_start;
   info.clipped_end = plan.clipped_end;
-  if (plan.status != TraceStatus::ok) return info;
   const std::int32_t total = plan.steps + 1;
-  if (split < 0 || split > total) split = total;
-  detail::SegmentWalker w(plan);
+  Walker w(plan, scale);
   // Cell 0 (no step before it), then each run: step, visit.
   const bool first_ok = split > 0 ? before(w.idx) : at(w.idx);
   if (!first_ok) {
@@ -284,6 +415,7 @@ TraceInfo walkSegmentSplit(const TracePlan& plan, std::int32_t split, Before&& b
     return info;
   }
   std::int32_t done = 1;
+#pragma GCC unroll 2
   for (std::int32_t c = split - 1; c > 0; --c) {  // the rest of [0, split)
     w.step();
     ++done;
@@ -313,6 +445,69 @@ TraceInfo walkSegmentSplit(const TracePlan& plan, std::int32_t split, Before&& b
   }
   info.cells = done;
   return info;
+}
+}  // namespace detail
+
+// Walks a planned segment in three runs: `before(index)` for the cells at walk positions
+// [0, split), `at(index)` for the cell at position `split`, `after(index)` for the rest (each
+// `bool f(std::int32_t linear_index)`, false = stop). split < 0 or >= cells: everything goes to
+// `before`. Nothing is visited unless plan.status is ok. O(cells); loop bound plan.steps + 1.
+// (Three loops instead of one visitor with a branch on the position: the branch would
+// mispredict at each change, which costs as much as a few cells.)
+template <typename Before, typename At, typename After>
+TraceInfo walkSegmentSplit(const TracePlan& plan, std::int32_t split, Before&& before, At&& at,
+                           After&& after) {
+  if (plan.status != TraceStatus::ok) {
+    TraceInfo info;
+    info.status = plan.status;
+    info.clipped_start = plan.clipped_start;
+    info.clipped_end = plan.clipped_end;
+    return info;
+  }
+  const std::int32_t total = plan.steps + 1;
+  if (split < 0 || split > total) split = total;
+  // The closed form when the plan proved it valid (nearly always), else the forced walk.
+  // Walker positions are 64-bit; here they are cell indices < kMaxGridCells.
+  auto b = [&](std::int64_t i) __attribute__((always_inline)) {
+    return before(static_cast<std::int32_t>(i));
+  };
+  auto a = [&](std::int64_t i) __attribute__((always_inline)) {
+    return at(static_cast<std::int32_t>(i));
+  };
+  auto f = [&](std::int64_t i) __attribute__((always_inline)) {
+    return after(static_cast<std::int32_t>(i));
+  };
+  if (plan.lin_ok) return detail::walkRuns<detail::LinearWalker>(plan, split, 1, b, a, f);
+  return detail::walkRuns<detail::SegmentWalker>(plan, split, 1, b, a, f);
+}
+
+// The same walk over the elements of an array indexed like the grid (`cells`, e.g. the
+// Grid's cells): each visitor is `bool f(T& element)`. The walk then advances a byte offset,
+// so a visit costs no index-to-address arithmetic (the hot loop of the occupancy mapper).
+// `cells` must hold geometry.cellCount() elements; same order, runs and bounds as
+// walkSegmentSplit.
+template <typename T, typename Before, typename At, typename After>
+TraceInfo walkSegmentSplitElements(const TracePlan& plan, std::int32_t split, T* cells,
+                                   Before&& before, At&& at, After&& after) {
+  if (plan.status != TraceStatus::ok) {
+    TraceInfo info;
+    info.status = plan.status;
+    info.clipped_start = plan.clipped_start;
+    info.clipped_end = plan.clipped_end;
+    return info;
+  }
+  const std::int32_t total = plan.steps + 1;
+  if (split < 0 || split > total) split = total;
+  char* const bytes = reinterpret_cast<char*>(cells);
+  auto elem = [bytes](std::int64_t off) __attribute__((always_inline)) -> T& {
+    return *reinterpret_cast<T*>(bytes + off);
+  };
+  auto b = [&](std::int64_t off) __attribute__((always_inline)) { return before(elem(off)); };
+  auto a = [&](std::int64_t off) __attribute__((always_inline)) { return at(elem(off)); };
+  auto f = [&](std::int64_t off) __attribute__((always_inline)) { return after(elem(off)); };
+  constexpr std::int64_t kScale = static_cast<std::int64_t>(sizeof(T));
+  if (plan.lin_ok) return detail::walkRuns<detail::LinearWalker>(plan, split, kScale, b, a, f);
+  return detail::walkRuns<detail::SegmentWalker>(plan, split, kScale, b, a, f);
 }
 
 // Plans and walks with one visitor `bool visit(std::int32_t linear_index)` for every cell.

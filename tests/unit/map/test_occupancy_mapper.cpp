@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "firmware/core/map/occupancy_mapper.hpp"
 #include "tests/support/alloc_guard.hpp"
@@ -96,6 +97,32 @@ TEST_CASE("MAP-06 outlier rejection: one hit among twenty passes stays empty at 
   CHECK(at(17, 10) == CellLabel::empty);
 }
 
+TEST_CASE("MAP-14 beams stop at a confirmed surface; an open-water outlier is still cleared",
+          "[map][labels][MAP-14]") {
+  OccupancyMapper& m = freshMapper(40.0f);
+  // A wall cell confirmed by three detections; the cells behind it are occluded.
+  for (int i = 0; i < 3; ++i) integrate(m, northHit(10, 16));
+  REQUIRE(at(16, 10) == CellLabel::occupied);
+  REQUIRE(at(18, 10) == CellLabel::occluded);
+  for (int i = 0; i < 10; ++i) integrate(m, northMiss(10));
+  CHECK(at(16, 10) == CellLabel::occupied);  // not cleared by missed echoes
+  CHECK(g_grid.cell(CellCoord{16, 10}).empty_count == 0);
+  CHECK(at(18, 10) == CellLabel::occluded);  // the inside stays unknown
+  CHECK(at(15, 10) == CellLabel::empty);
+  CHECK(m.counters().beams_stopped_at_surface == 10);
+  // A detection beyond the surface (an outlier range) is cut there too: nothing behind changes.
+  integrate(m, northHit(10, 30));
+  CHECK(at(30, 10) != CellLabel::occupied);
+  CHECK(at(18, 10) == CellLabel::occluded);
+  CHECK(m.counters().beams_stopped_at_surface == 11);
+  // One outlier hit in open water: the next misses pass through it and clear it.
+  integrate(m, northHit(20, 30));
+  REQUIRE(at(30, 20) == CellLabel::occupied);
+  for (int i = 0; i < 10; ++i) integrate(m, northMiss(20));
+  CHECK(at(30, 20) == CellLabel::empty);
+  CHECK(inconsistentLabels(m) == 0);
+}
+
 TEST_CASE("MAP-07 occlusion behind a detection, up to maximum range", "[map][labels][MAP-07]") {
   OccupancyMapper& m = freshMapper(40.0f);
   integrate(m, northHit(10, 16));
@@ -156,15 +183,16 @@ TEST_CASE("MAP-06 MAP-07 MAP-10 every label transition", "[map][labels][MAP-06][
   integrate(m, northMiss(10));
   CHECK(at(16, 10) == CellLabel::empty);  // occupied -> empty: tau = 1/10 is not > 0.1
   integrate(m, northHit(10, 16));
-  integrate(m, northHit(10, 16));
-  CHECK(at(16, 10) == CellLabel::occupied);  // empty -> occupied (3 / 12)
+  CHECK(at(16, 10) == CellLabel::occupied);  // empty -> occupied (2 / 11; not yet a confirmed
+                                             // surface, so passes still reach it: MAP-14)
   const CameraResult cr = m.markCameraFootprint(facing_west, cam);
   REQUIRE(cr.status == CameraStatus::ok);
   CHECK(at(16, 10) == CellLabel::viewed);  // occupied -> viewed
-  for (int i = 0; i < 17; ++i) integrate(m, northMiss(10));
-  CHECK(at(16, 10) == CellLabel::viewed);  // 3 / 29
-  integrate(m, northMiss(10));
-  CHECK(at(16, 10) == CellLabel::empty);  // viewed -> empty (3 / 30 = tau threshold)
+  // Passes by detections farther along the line (a confirmed cell stops misses: MAP-14).
+  for (int i = 0; i < 8; ++i) integrate(m, northHit(10, 30));
+  CHECK(at(16, 10) == CellLabel::viewed);  // 2 / 19
+  integrate(m, northHit(10, 30));
+  CHECK(at(16, 10) == CellLabel::empty);  // viewed -> empty (2 / 20 = tau threshold)
   integrate(m, northHit(10, 16));
   CHECK(at(16, 10) == CellLabel::viewed);  // empty -> viewed: the camera flag is kept
   CHECK((g_grid.cell(target).flags & kCellCameraSeen) != 0);
@@ -300,4 +328,153 @@ TEST_CASE("MAP-12 steady-state beam integration does not allocate", "[map][alloc
   });
   CHECK(m.counters().beams_integrated == 512);
   CHECK(m.counters().camera_frames == 20);
+}
+
+namespace {
+// A plain model of one beam's effect (sdd.md MAP-06, MAP-07, MAP-09, MAP-14), cell by cell
+// through traceSegment, with every label recomputed from scratch afterwards. The mapper's
+// fast paths (empty cells, the shadow, the closed-form walk) must give the same grid.
+struct ModelCell {
+  std::uint32_t empty = 0, occ = 0;
+  bool occluded = false;
+};
+bool occupiedByTau(const ModelCell& k, double tau) {
+  // sdd.md "tau test in integers": occ * 10^6 > round(tau * 10^6) * (occ + empty).
+  const std::uint64_t ppm = static_cast<std::uint64_t>(std::lround(tau * 1e6));
+  return std::uint64_t{k.occ} * 1000000u > ppm * (k.occ + k.empty);
+}
+void modelBeam(std::vector<ModelCell>& cells, const GridGeometry& geo, const ProjectedBeam& pb,
+               double tau) {
+  const TracePlan plan = planSegment(geo, pb.origin_ne, pb.reach_ne);
+  if (plan.status != TraceStatus::ok) return;
+  const std::int32_t hit =
+      pb.detected ? stepsToParam(plan, geo, static_cast<double>(pb.hit_fraction)) : -1;
+  std::int32_t pos = 0;
+  bool stopped = false;
+  traceSegment(geo, pb.origin_ne, pb.reach_ne, [&](std::int32_t i) {
+    ModelCell& k = cells[static_cast<std::size_t>(i)];
+    const std::int32_t here = pos++;
+    if (stopped) return true;
+    if (hit < 0 || here < hit) {
+      if (k.occ >= OccupancyMapper::kSurfaceMinHits && occupiedByTau(k, tau)) {  // MAP-14
+        stopped = true;
+      } else if (k.empty < OccupancyMapper::kCounterMax) {
+        ++k.empty;
+      }
+    } else if (here == hit) {
+      if (k.occ < OccupancyMapper::kCounterMax) ++k.occ;
+    } else if (k.occ == 0 && k.empty == 0) {
+      k.occluded = true;
+    }
+    return true;
+  });
+}
+CellLabel modelLabel(const std::vector<ModelCell>& cells, const GridGeometry& geo, CellCoord c,
+                     double tau) {
+  const ModelCell& k = cells[static_cast<std::size_t>(geo.indexOf(c))];
+  if (k.occ + k.empty > 0) return occupiedByTau(k, tau) ? CellLabel::occupied : CellLabel::empty;
+  if (!k.occluded) return CellLabel::unseen;
+  const CellCoord nb[4] = {{c.north + 1, c.east}, {c.north - 1, c.east},
+                           {c.north, c.east + 1}, {c.north, c.east - 1}};
+  for (const CellCoord& n : nb) {
+    if (geo.inBounds(n) && modelLabel(cells, geo, n, tau) == CellLabel::empty) {
+      return CellLabel::occplane;
+    }
+  }
+  return CellLabel::occluded;
+}
+}  // namespace
+
+TEST_CASE("MAP-06 MAP-07 MAP-14 the mapper's fast paths equal a plain per-cell model",
+          "[map][labels][MAP-06][MAP-07][MAP-08][MAP-14]") {
+  for (const float tau : {0.1f, 0.6f}) {
+    INFO("tau " << tau);
+    MapperParams params = defaultMapperParams();
+    params.tau_threshold = tau;
+    REQUIRE(g_grid.configure(squareGeometry(20.0f)) == GridConfigError::ok);
+    REQUIRE(g_mapper.configure(params, g_grid) == MapperConfigError::ok);
+    const GridGeometry& geo = g_grid.geometry();
+    std::vector<ModelCell> model(static_cast<std::size_t>(geo.cellCount()));
+    BeamFilter filter;
+    REQUIRE(filter.configure(params.sonar, params.filter, params.mission_depth_m) ==
+            BeamFilterConfigError::ok);
+    std::mt19937 rng(2024);
+    std::uniform_real_distribution<float> pos(-2.0f, 22.0f), ang(-3.14f, 3.14f), range(1.0f, 19.0f);
+    std::uniform_int_distribution<int> kind(0, 9);
+    // A few fixed walls, so that cells get confirmed and beams stop at them.
+    const Vec2f walls[3] = {Vec2f(6.0f, 14.0f), Vec2f(15.0f, 5.0f), Vec2f(12.0f, 12.0f)};
+    std::int32_t mismatches = 0, integrated = 0;
+    for (int i = 0; i < 3000; ++i) {
+      const Vec2f p(pos(rng), pos(rng));
+      float heading = ang(rng), r = range(rng);
+      bool detected = kind(rng) < 6;
+      if (kind(rng) < 5) {  // aim at a wall: repeated detections of the same cells
+        const Vec2f d = walls[i % 3] - p;
+        heading = std::atan2(d.y(), d.x());
+        r = d.norm();
+        detected = r > 0.6f && r < 19.0f && kind(rng) < 8;
+      }
+      const Beam b = levelBeam(p.x(), p.y(), heading, detected, r);
+      ProjectedBeam pb;
+      const bool accepted = filter.apply(b, pb) == BeamVerdict::accepted;
+      if (g_mapper.integrateBeam(b).status == IntegrateStatus::integrated) ++integrated;
+      if (accepted) modelBeam(model, geo, pb, static_cast<double>(tau));
+    }
+    for (std::int32_t idx = 0; idx < geo.cellCount(); ++idx) {
+      const CellCoord c = geo.coordOf(idx);
+      const Cell& k = g_grid.cell(c);
+      const ModelCell& mk = model[static_cast<std::size_t>(idx)];
+      if (k.empty_count != mk.empty || k.occupied_count != mk.occ ||
+          ((k.flags & kCellOccluded) != 0) != mk.occluded ||
+          k.label != modelLabel(model, geo, c, static_cast<double>(tau))) {
+        if (mismatches < 3) {
+          UNSCOPED_INFO("cell " << c.north << "," << c.east << ": mapper " << k.empty_count << "/"
+                                << k.occupied_count << "/" << int(k.flags) << "/"
+                                << labelName(k.label) << ", model " << mk.empty << "/" << mk.occ
+                                << "/" << mk.occluded << "/"
+                                << labelName(modelLabel(model, geo, c, static_cast<double>(tau))));
+        }
+        ++mismatches;
+      }
+    }
+    CHECK(mismatches == 0);
+    CHECK(integrated > 2500);
+    CHECK(g_mapper.counters().beams_stopped_at_surface > 50);
+  }
+}
+
+TEST_CASE("MAP-06 integrateProjected is integrateBeam without the filter",
+          "[map][labels][MAP-06]") {
+  static Grid other;
+  static OccupancyMapper other_mapper;
+  OccupancyMapper& m = freshMapper();
+  REQUIRE(other.configure(squareGeometry(20.0f)) == GridConfigError::ok);
+  REQUIRE(other_mapper.configure(defaultMapperParams(), other) == MapperConfigError::ok);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> pos(1.0f, 19.0f), ang(-3.14f, 3.14f), range(0.2f, 21.0f);
+  std::int32_t rejected = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const Beam b = levelBeam(pos(rng), pos(rng), ang(rng), i % 3 != 0, range(rng));
+    (void)m.integrateBeam(b);
+    ProjectedBeam pb;
+    if (other_mapper.filter().classify(b) != BeamVerdict::accepted) {
+      ++rejected;
+      continue;
+    }
+    BeamFilter f = other_mapper.filter();
+    REQUIRE(f.apply(b, pb) == BeamVerdict::accepted);
+    REQUIRE(other_mapper.integrateProjected(pb).status == IntegrateStatus::integrated);
+  }
+  std::int32_t differ = 0;
+  for (std::int32_t i = 0; i < other.geometry().cellCount(); ++i) {
+    const Cell& a = g_grid.cell(i);
+    const Cell& b = other.cell(i);
+    if (a.empty_count != b.empty_count || a.occupied_count != b.occupied_count ||
+        a.flags != b.flags || a.label != b.label) {
+      ++differ;
+    }
+  }
+  CHECK(differ == 0);
+  CHECK(rejected > 50);  // ranges near the limits: the filter did work on integrateBeam's side
+  CHECK(m.counters().cells_traversed == other_mapper.counters().cells_traversed);
 }

@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -115,12 +116,15 @@ TEST_CASE("MAP-04 traversal equals the brute-force reference on 100,000 random r
   std::mt19937 rng(12345);
   std::uniform_real_distribution<float> un(-8.0f, 16.0f), ue(5.0f, 25.0f);
   Visited v;
-  std::int32_t failures = 0, clipped = 0, missed = 0, total_cells = 0;
+  std::int32_t failures = 0, clipped = 0, missed = 0, total_cells = 0, closed_form = 0,
+               ok_plans = 0;
   std::string first_failure;
   for (int i = 0; i < 100000; ++i) {
     const Vec2f a(un(rng), ue(rng)), b(un(rng), ue(rng));
     const TraceInfo info = trace(geo, a, b, v);
     REQUIRE((info.status == TraceStatus::ok || info.status == TraceStatus::missed_box));
+    if (info.status == TraceStatus::ok) ++ok_plans;
+    if (planSegment(geo, a, b).lin_ok) ++closed_form;
     if (info.clipped_start || info.clipped_end) ++clipped;
     if (info.status == TraceStatus::missed_box) ++missed;
     total_cells += info.cells;
@@ -135,6 +139,9 @@ TEST_CASE("MAP-04 traversal equals the brute-force reference on 100,000 random r
   REQUIRE(clipped > 10000);  // the sample exercises clipping
   REQUIRE(missed > 100);
   REQUIRE(total_cells > 1000000);
+  // The sample checks the closed-form walk (the normal case; the stepwise walk is the fallback
+  // and is checked against the reference in its own test below).
+  REQUIRE(closed_form > ok_plans * 99 / 100);
 }
 
 TEST_CASE("MAP-04 rays with endpoints on cell edges and corners, and zero direction components",
@@ -307,4 +314,102 @@ TEST_CASE("MAP-04 a split walk visits the same chain, in three runs at the given
   CHECK(mismatches == 0);
   CHECK(hit_cell_wrong == 0);  // generic points: the split cell is the point's own cell
   CHECK(splits > 5000);
+}
+
+namespace {
+std::vector<std::int32_t> walkPlan(const TracePlan& plan) {
+  std::vector<std::int32_t> out;
+  auto v = [&](std::int32_t k) {
+    out.push_back(k);
+    return true;
+  };
+  walkSegmentSplit(plan, -1, v, v, v);
+  return out;
+}
+}  // namespace
+
+TEST_CASE("MAP-04 the closed-form walk and the stepwise walk both equal the reference",
+          "[map][trace][MAP-04]") {
+  GridGeometry geo;
+  REQUIRE(GridGeometry::make(Vec2f(-3.7f, 11.2f), Vec2f(12.0f, 8.5f), 0.5f, geo) ==
+          GridConfigError::ok);
+  std::mt19937 rng(4242);
+  std::uniform_real_distribution<float> un(-8.0f, 16.0f), ue(5.0f, 25.0f);
+  std::uniform_int_distribution<int> q(-8, 56);
+  std::int32_t closed = 0, ok_plans = 0, same = 0, failures = 0;
+  std::string first_failure;
+  Visited v;
+  for (int i = 0; i < 40000; ++i) {
+    Vec2f a(un(rng), ue(rng)), b(un(rng), ue(rng));
+    if (i % 2 == 1) {  // snapped to quarter cells: corners, edges, axis-parallel rays
+      auto snap = [&] { return 0.125f * static_cast<float>(q(rng)); };
+      a = geo.origin_ne + Vec2f(snap(), snap());
+      b = geo.origin_ne + Vec2f(snap(), snap());
+      if (i % 6 == 1) b.x() = a.x();
+    }
+    const TracePlan lin = planSegment(geo, a, b);
+    const TracePlan stepwise = planSegment(geo, a, b, false);
+    REQUIRE(lin.status == stepwise.status);
+    if (lin.status != TraceStatus::ok) continue;
+    ++ok_plans;
+    REQUIRE_FALSE(stepwise.lin_ok);
+    if (lin.lin_ok) ++closed;
+    const std::vector<std::int32_t> c1 = walkPlan(lin), c2 = walkPlan(stepwise);
+    if (c1 == c2) ++same;
+    for (const auto* chain : {&c1, &c2}) {
+      v.idx = *chain;
+      v.cells.clear();
+      for (std::int32_t k : *chain) v.cells.push_back(geo.coordOf(k));
+      TraceInfo info;
+      info.status = TraceStatus::ok;
+      info.cells = static_cast<std::int32_t>(chain->size());
+      const std::string err = checkAgainstReference(geo, a, b, info, v);
+      if (!err.empty()) {
+        if (failures == 0) first_failure = err + (chain == &c1 ? " (closed form)" : " (stepwise)");
+        ++failures;
+      }
+    }
+  }
+  INFO("first failure: " << first_failure);
+  CHECK(failures == 0);
+  CHECK(ok_plans > 30000);
+  CHECK(closed > ok_plans * 99 / 100);  // the closed form is the normal case
+  CHECK(same > ok_plans * 99 / 100);    // and differs only at exact corner ties, if at all
+}
+
+TEST_CASE("MAP-04 the element walk visits the same cells as the index walk",
+          "[map][trace][MAP-04][MAP-12]") {
+  GridGeometry geo;
+  REQUIRE(GridGeometry::make(Vec2f(0, 0), Vec2f(20, 20), 0.5f, geo) == GridConfigError::ok);
+  static std::array<Cell, 40 * 40> cells{};
+  std::mt19937 rng(99);
+  std::uniform_real_distribution<float> u(-2.0f, 22.0f), f(0.0f, 1.0f);
+  std::int32_t mismatches = 0;
+  for (int i = 0; i < 5000; ++i) {
+    const Vec2f a(u(rng), u(rng)), b(u(rng), u(rng));
+    const bool closed = i % 2 == 0;
+    const TracePlan plan = planSegment(geo, a, b, closed);
+    const std::int32_t split = stepsToParam(plan, geo, static_cast<double>(f(rng)));
+    std::vector<std::int32_t> by_index, by_element;
+    auto tag = [&](std::vector<std::int32_t>& out, std::int32_t run) {
+      return [&out, run](std::int32_t k) {
+        out.push_back(k * 4 + run);
+        return true;
+      };
+    };
+    walkSegmentSplit(plan, split, tag(by_index, 0), tag(by_index, 1), tag(by_index, 2));
+    auto etag = [&](std::int32_t run) {
+      return [&by_element, run](Cell& c) {
+        by_element.push_back(static_cast<std::int32_t>(&c - cells.data()) * 4 + run);
+        return true;
+      };
+    };
+    by_element.reserve(256);  // more than any walk here: no growth inside the guard
+    TraceInfo info;
+    UVP_REQUIRE_NO_ALLOCATIONS({
+      info = walkSegmentSplitElements(plan, split, cells.data(), etag(0), etag(1), etag(2));
+    });
+    if (by_index != by_element || info.cells != plan.cells()) ++mismatches;
+  }
+  CHECK(mismatches == 0);
 }

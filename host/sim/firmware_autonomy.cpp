@@ -1,0 +1,299 @@
+#include "host/sim/firmware_autonomy.hpp"
+
+#include <chrono>
+#include <nlohmann/json.hpp>
+#include <cmath>
+
+#include "firmware/core/mission/explorer.hpp"
+#include "firmware/exec/flight_app.hpp"
+#include "firmware/support/heap_monitor.hpp"
+#include "hal/candump_log.hpp"
+#include "hal/clock.hpp"
+#include "hal/inprocess/inprocess_bus.hpp"
+#include "host/replay/replay.hpp"
+#include "protocols/channel.hpp"
+#include "protocols/codec.hpp"
+
+namespace uvp::sim {
+
+namespace {
+constexpr std::uint8_t kCommanderId = 1;  // the simulator plays the topside commander
+constexpr std::int64_t kRepliesWaitTicks = 5;
+}  // namespace
+
+struct FirmwareAutonomy::Impl {
+  hal::ManualClock clock{0};
+  hal::InProcessHub hub{clock};
+  hal::InProcessEndpoint* fw_bus = nullptr;
+  hal::InProcessEndpoint* sim_bus = nullptr;
+  Explorer explorer;
+  exec::FlightApp app{explorer, *(fw_bus = hub.attach())};
+  // The simulated nodes' transmit channels (each owns its E2E counter).
+  proto::TxChannel<proto::NavStateMsg> nav_tx;
+  proto::TxChannel<proto::SonarBeamMsg> beam_tx;
+  proto::TxChannel<proto::ServoStatusMsg> servo_tx;
+  proto::TxChannel<proto::MissionConfigureMsg> configure_tx;
+  proto::TxChannel<proto::MissionControlMsg> control_tx;
+  TimeUs last_servo_status_us = -1;
+  std::uint8_t request_seq = 0;
+};
+
+FirmwareAutonomy::FirmwareAutonomy() : impl_(std::make_unique<Impl>()) {
+  impl_->sim_bus = impl_->hub.attach();
+}
+FirmwareAutonomy::~FirmwareAutonomy() = default;
+
+bool FirmwareAutonomy::sendFromSim(const hal::CanFrame& frame) {
+  hal::CanFrame stamped = frame;
+  stamped.timestamp_us = impl_->clock.nowUs();
+  bus_frames_.push_back(stamped);
+  return impl_->sim_bus->send(frame) == hal::CanStatus::ok;
+}
+
+void FirmwareAutonomy::pumpFirmware(TimeUs now, bool measure) {
+  (void)impl_->clock.sleepUntil(now);
+  const std::uint64_t allocs_before = heap::threadAllocations();
+  const auto t0 = std::chrono::steady_clock::now();
+  impl_->app.pollBus(now);
+  impl_->app.tick(now);
+  const auto t1 = std::chrono::steady_clock::now();
+  const std::uint64_t allocs = heap::threadAllocations() - allocs_before;
+  if (measure) {
+    heap_after_init_ += static_cast<std::int64_t>(allocs);
+    cycle_us_.push_back(static_cast<std::uint32_t>(
+        std::chrono::duration_cast<std::chrono::microseconds>(t1 - t0).count()));
+  }
+}
+
+void FirmwareAutonomy::drainReplies(ActuatorCommands* out) {
+  hal::CanFrame f;
+  for (int guard = 0; guard < 4096 && impl_->sim_bus->receive(f) == hal::CanStatus::ok; ++guard) {
+    bus_frames_.push_back(f);
+    std::uint8_t counter = 0;
+    if (f.id == proto::messageDef<proto::SetpointsMsg>().id) {
+      proto::SetpointsMsg m;
+      if (out && proto::decode(f, m, counter) == proto::CodecStatus::ok) {
+        out->surge_mps = m.surge_mps;
+        out->heading_rad = m.heading_rad;
+        out->depth_m = m.depth_m;
+      }
+    } else if (f.id == proto::messageDef<proto::ServoCommandMsg>().id) {
+      proto::ServoCommandMsg m;
+      if (out && proto::decode(f, m, counter) == proto::CodecStatus::ok) {
+        out->has_sonar_sector = true;
+        out->sonar_left_rad = m.left_limit_rad;
+        out->sonar_right_rad = m.right_limit_rad;
+        out->sonar_step_rad = m.step_rad;
+      }
+    } else if (f.id == proto::messageDef<proto::HeartbeatMsg>().id) {
+      proto::HeartbeatMsg m;
+      if (proto::decode(f, m, counter) == proto::CodecStatus::ok) {
+        last_state_ = static_cast<std::uint8_t>(m.state);
+      }
+    } else if (f.id == proto::messageDef<proto::MissionReplyMsg>().id) {
+      proto::MissionReplyMsg m;
+      if (proto::decode(f, m, counter) == proto::CodecStatus::ok) {
+        got_reply_ = true;
+        last_accepted_ = m.result == proto::ReplyResult::accepted;
+        last_reason_ = static_cast<std::uint8_t>(m.reason);
+        last_state_ = static_cast<std::uint8_t>(m.state);
+      }
+    }
+  }
+}
+
+bool FirmwareAutonomy::start(const MissionSetup& setup, std::string& err) {
+  // One mapping from the mission setup to the firmware's config, shared with uvp-replay (which
+  // must rebuild exactly this firmware to reproduce the map).
+  const exec::FwConfig cfg = replay::fwConfigForSetup(setup);
+  if (impl_->app.init(cfg, 0) != exec::AppError::ok) {
+    err = "firmware refused its configuration";
+    return false;
+  }
+  // The operator's commands, as the topside sends them: configure, then start.
+  auto command = [&](const hal::CanFrame& frame, const char* what) -> bool {
+    got_reply_ = false;
+    if (!sendFromSim(frame)) {
+      err = std::string("could not send the ") + what + " command";
+      return false;
+    }
+    for (std::int64_t k = 0; k < kRepliesWaitTicks && !got_reply_; ++k) {
+      pumpFirmware(impl_->clock.nowUs(), false);
+      drainReplies(nullptr);
+    }
+    if (!got_reply_ || !last_accepted_) {
+      err = std::string("firmware refused the ") + what + " command (reason " +
+            std::to_string(last_reason_) + ")";
+      return false;
+    }
+    return true;
+  };
+  proto::MissionConfigureMsg c;
+  c.commander_id = kCommanderId;
+  c.request_seq = ++impl_->request_seq;
+  c.camera_side = setup.camera_side;
+  c.origin_north_m = setup.box_origin_ne.x();
+  c.origin_east_m = setup.box_origin_ne.y();
+  c.size_north_m = setup.box_size_ne.x();
+  c.size_east_m = setup.box_size_ne.y();
+  c.resolution_m = setup.resolution_m;
+  c.depth_m = setup.depth_m;
+  hal::CanFrame frame;
+  if (impl_->configure_tx.encode(c, frame) != proto::CodecStatus::ok) {
+    err = "mission configuration does not fit the protocol's ranges";
+    return false;
+  }
+  if (!command(frame, "configure")) return false;
+  proto::MissionControlMsg s;
+  s.commander_id = kCommanderId;
+  s.command = proto::MissionCommand::start;
+  s.request_seq = ++impl_->request_seq;
+  if (impl_->control_tx.encode(s, frame) != proto::CodecStatus::ok) {
+    err = "start command does not encode";
+    return false;
+  }
+  if (!command(frame, "start")) return false;
+  heap_after_init_ = 0;
+  return true;
+}
+
+void FirmwareAutonomy::step(TimeUs now, const SensorBatch& in, ActuatorCommands& out) {
+  (void)impl_->clock.sleepUntil(now);
+  hal::CanFrame frame;
+  // Navigation samples and pings in time order, as they would appear on the bus.
+  std::size_t n = 0, p = 0;
+  while (n < in.nav_samples.size() || p < in.pings.size()) {
+    const bool take_nav = p >= in.pings.size() ||
+                          (n < in.nav_samples.size() && in.nav_samples[n].time_us <= in.pings[p].time_us);
+    if (take_nav) {
+      const NavState& s = in.nav_samples[n++];
+      proto::NavStateMsg m;
+      m.north_m = s.north_m;
+      m.east_m = s.east_m;
+      m.depth_m = s.depth_m;
+      m.yaw_rad = s.yaw_rad;
+      m.roll_rad = s.roll_rad;
+      m.pitch_rad = s.pitch_rad;
+      m.surge_mps = s.surge_mps;
+      m.valid = true;
+      m.time_of_validity_us = static_cast<std::uint64_t>(s.time_us);
+      if (impl_->nav_tx.encode(m, frame) == proto::CodecStatus::ok) (void)sendFromSim(frame);
+    } else {
+      const PingReport& r = in.pings[p++];
+      proto::SonarBeamMsg m;
+      m.head_bearing_rad = r.head_bearing_rad;
+      m.detected = r.detected;
+      m.range_m = r.detected ? std::min(r.range_m, 65.0f) : 0.0f;
+      m.intensity = r.intensity;
+      m.ping_time_us = static_cast<std::uint64_t>(r.time_us);
+      if (impl_->beam_tx.encode(m, frame) == proto::CodecStatus::ok) (void)sendFromSim(frame);
+    }
+  }
+  proto::ServoStatusMsg st;
+  st.head_bearing_rad = in.servo.head_bearing_rad;
+  st.fault_bits = 0;
+  st.sweeping = true;
+  if (impl_->servo_tx.encode(st, frame) == proto::CodecStatus::ok) (void)sendFromSim(frame);
+
+  pumpFirmware(now, true);
+  drainReplies(&out);
+  const auto state = static_cast<proto::FirmwareState>(last_state_);
+  out.mission_complete = state == proto::FirmwareState::complete;
+  out.fault = state == proto::FirmwareState::aborted;
+}
+
+const Grid* FirmwareAutonomy::labelGrid() const { return &impl_->explorer.grid(); }
+
+std::vector<ViewpointMark> FirmwareAutonomy::selectedViewpoints() const {
+  std::vector<ViewpointMark> out;
+  for (const Viewpoint& v : impl_->explorer.viewpoints()) out.push_back({v.position_ne, v.heading_rad});
+  return out;
+}
+
+std::vector<ViewpointMark> FirmwareAutonomy::discardedViewpoints() const {
+  std::vector<ViewpointMark> out;
+  for (const DiscardedViewpoint& d : impl_->explorer.discardedViewpoints()) {
+    out.push_back({d.viewpoint.position_ne, d.viewpoint.heading_rad});
+  }
+  return out;
+}
+
+std::vector<Vec2f> FirmwareAutonomy::plannedPath() const {
+  const Path& path = impl_->explorer.flownPath();
+  return std::vector<Vec2f>(path.points_ne.begin(), path.points_ne.end());
+}
+
+bool FirmwareAutonomy::riskLayer(FloatLayer& out) const {
+  const RiskMap& risk = impl_->explorer.riskMap();
+  if (!risk.ready()) return false;
+  out.geometry = risk.geometry();
+  out.values.assign(static_cast<std::size_t>(out.geometry.cellCount()), 0.0f);
+  for (std::int32_t i = 0; i < out.geometry.cellCount(); ++i) {
+    out.values[static_cast<std::size_t>(i)] = risk.risk(out.geometry.centreOf(out.geometry.coordOf(i)));
+  }
+  return true;
+}
+
+std::string FirmwareAutonomy::diagnosticsJson() const {
+  const ExplorerCounters& e = impl_->explorer.counters();
+  const MapperCounters& m = impl_->explorer.mapper().counters();
+  const exec::AppCounters& a = impl_->app.counters();
+  nlohmann::json j;
+  j["explorer"] = {{"steps", e.steps}, {"view_cycles", e.view_cycles}, {"beams_added", e.beams_added},
+                   {"camera_frames", e.camera_frames}, {"targets_chosen", e.targets_chosen},
+                   {"targets_reached", e.targets_reached}, {"targets_unreachable", e.targets_unreachable},
+                   {"paths_flown", e.paths_flown}, {"paths_invalidated", e.paths_invalidated},
+                   {"start_escapes", e.start_escapes}, {"planner_errors", e.planner_errors},
+                   {"fallback_viewpoints", e.fallback_viewpoints},
+                   {"phase", static_cast<int>(impl_->explorer.phase())},
+                   {"last_planner_error", describe(impl_->explorer.lastPlannerError())},
+                   {"viewpoints_left", impl_->explorer.viewpoints().size()}};
+  {
+    const Explorer& x = impl_->explorer;
+    const GenerateStats& g = x.viewpointStats();
+    nlohmann::json discarded = nlohmann::json::object();
+    for (int r = 0; r < kDiscardReasonCount; ++r) {
+      discarded[describe(static_cast<DiscardReason>(r))] = g.discarded[static_cast<std::size_t>(r)];
+    }
+    nlohmann::json structures = nlohmann::json::array();
+    for (const Structure& st : x.objects().structures()) {
+      if (st.ignored) continue;
+      structures.push_back({{"id", st.id}, {"cells", st.cell_count}, {"viewed", st.viewed_cells},
+                            {"area_m2", st.area_m2}});
+    }
+    j["viewpoints"] = {{"range_candidates", g.range_candidates},
+                       {"camera_candidates", g.camera_candidates},
+                       {"skipped_no_structure", g.skipped_no_structure},
+                       {"merged", g.merged},
+                       {"camera_fallback_candidates", g.camera_fallback_candidates},
+                       {"camera_fallback_kept", g.camera_fallback_kept},
+                       {"dropped_capacity", g.dropped_capacity},
+                       {"discarded", discarded},
+                       {"structures", structures}};
+  }
+  j["mapper"] = {{"beams_in", m.beams_in}, {"beams_integrated", m.beams_integrated},
+                 {"beams_rejected", m.beams_rejected}, {"beams_outside_box", m.beams_outside_box},
+                 {"beams_trace_refused", m.beams_trace_refused}, {"label_changes", m.label_changes},
+                 {"camera_frames", m.camera_frames}, {"camera_cells_viewed", m.camera_cells_viewed}};
+  j["exec"] = {{"ticks", a.ticks}, {"rx_frames", a.rx_frames}, {"rx_bad_crc", a.rx_bad_crc},
+               {"rx_stale", a.rx_stale}, {"rx_counter_jumps", a.rx_counter_jumps},
+               {"beams_received", a.beams_received}, {"beams_integrated", a.beams_integrated},
+               {"beams_no_pose", a.beams_no_pose}, {"beams_bad_bearing", a.beams_bad_bearing},
+               {"beams_overwritten", a.beams_overwritten}, {"safe_stop_ticks", a.safe_stop_ticks},
+               {"setpoints_clamped", a.setpoints_clamped}, {"setpoints_rejected", a.setpoints_rejected},
+               {"nav_timeouts", a.nav_timeouts}, {"sonar_timeouts", a.sonar_timeouts},
+               {"servo_faults", a.servo_faults}, {"cmd_refused", a.cmd_refused}};
+  return j.dump(2);
+}
+
+bool FirmwareAutonomy::writeBusLog(const std::string& path) const {
+  hal::CandumpWriter writer;
+  if (writer.open(path.c_str()) != hal::LogStatus::ok) return false;
+  for (const hal::CanFrame& f : bus_frames_) {
+    if (writer.write(f, "vcan0") != hal::LogStatus::ok) return false;
+  }
+  writer.close();
+  return true;
+}
+
+}  // namespace uvp::sim
