@@ -1,6 +1,7 @@
-# Unit tests of the simulator (host code). The sample worlds live in ../shared/worlds.
+# Unit tests of the simulator (host code). The sample worlds are copied from ../shared/worlds
+# into tests/sim/worlds, so a clone is self-contained.
 if(TARGET uvp_sim)
-  set(UVP_SIM_WORLDS_DIR "${PROJECT_SOURCE_DIR}/../shared/worlds" CACHE PATH "Directory of the sample world files")
+  set(UVP_SIM_WORLDS_DIR "${PROJECT_SOURCE_DIR}/tests/sim/worlds" CACHE PATH "Directory of the sample world files")
   uvp_add_unit_test(test_sim
     test_world.cpp test_truth.cpp test_vehicle_sonar.cpp test_camera_metrics.cpp test_runner.cpp test_outputs.cpp
     LIBS uvp_sim)

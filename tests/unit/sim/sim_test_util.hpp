@@ -7,7 +7,7 @@
 
 namespace uvp::sim::test {
 
-// Directory of the sample worlds (../shared/worlds), set by CMake.
+// Directory of the sample worlds (tests/sim/worlds, copies of ../shared/worlds), set by CMake.
 inline std::string worldsDir() { return UVP_SIM_WORLDS_DIR; }
 
 // A small valid world; `extra` is appended as further top-level YAML.
