@@ -3,20 +3,16 @@
 #
 #   uvp_exec_logic  the pure parts (config parser, state machine, nav history): no hal/protocols,
 #                   testable and fuzzable alone.
-#   uvp_exec        FlightApp + the protocol adapter (fw_wire) + the stand-in core.
+#   uvp_exec        FlightApp + the protocol adapter (fw_wire) + the self-check.
 #   uvp-fw          the vehicle program (main.cpp).
 add_library(uvp_exec_logic STATIC fw_config.cpp mission_fsm.cpp nav_history.cpp)
 target_link_libraries(uvp_exec_logic PUBLIC uvp_common PRIVATE uvp_firmware_flags)
 
-add_library(uvp_exec STATIC flight_app.cpp fw_wire.cpp standin_core.cpp bench_peer.cpp self_check.cpp)
+add_library(uvp_exec STATIC flight_app.cpp fw_wire.cpp bench_peer.cpp self_check.cpp)
 target_link_libraries(uvp_exec
   PUBLIC uvp_exec_logic uvp_servo uvp_map uvp_protocols uvp_hal uvp_heap_monitor uvp_common
   PRIVATE uvp_firmware_flags)
 
 add_executable(uvp-fw main.cpp)
 target_link_libraries(uvp-fw PRIVATE uvp_exec uvp_hal_socketcan uvp_firmware_flags)
-# The real mission core (the lead's uvp::Explorer) when the build has it; else the stand-in.
-if(TARGET uvp_mission)
-  target_link_libraries(uvp-fw PRIVATE uvp_mission)
-  target_compile_definitions(uvp-fw PRIVATE UVP_FW_HAVE_EXPLORER=1)
-endif()
+target_link_libraries(uvp-fw PRIVATE uvp_mission)

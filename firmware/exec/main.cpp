@@ -23,16 +23,13 @@
 #include "firmware/exec/flight_app.hpp"
 #include "firmware/exec/fw_config.hpp"
 #include "firmware/exec/self_check.hpp"
-#include "firmware/exec/standin_core.hpp"
 #include "firmware/support/heap_monitor.hpp"
 #include "hal/clock.hpp"
 #include "hal/rt.hpp"
 #include "hal/socketcan/socketcan_bus.hpp"
 #include "hal/time_scaled.hpp"
 
-#if defined(UVP_FW_HAVE_EXPLORER)
 #include "firmware/core/mission/explorer.hpp"
-#endif
 
 namespace {
 
@@ -43,11 +40,7 @@ volatile sig_atomic_t g_stop = 0;
 void onSignal(int) { g_stop = 1; }
 
 // Static storage: nothing of the flight program lives on the heap.
-#if defined(UVP_FW_HAVE_EXPLORER)
-Explorer g_core;
-#else
-StandInCore g_core;
-#endif
+Explorer g_core;  // the mission core (firmware/core/mission)
 hal::SocketCanBus g_socket_bus;
 hal::MonotonicClock g_mono_clock;
 char g_config_text[kMaxConfigBytes + 1];

@@ -101,8 +101,7 @@ bool runSelfCheck(MissionCore& core, const FwConfig& config, char* report, std::
     tick(3);
     moving = peer.inbox().last_setpoints.surge_mps > 0.0f;
   }
-  r.info(moving ? "core commands forward speed before the dropout"
-                : "core commands no forward speed (stand-in core?): the zero-surge check is trivial");
+  r.check(moving, "core commands forward speed before the dropout");
   // Navigation dropout: zero surge and the nav fault bit within two ticks after the timeout.
   peer.nav_silent = true;
   const int timeout_ticks = cfg.nav_timeout_ms / cfg.control_period_ms;

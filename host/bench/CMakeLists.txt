@@ -11,9 +11,5 @@ add_executable(uvp-bench
 target_include_directories(uvp-bench PRIVATE ${PROJECT_SOURCE_DIR} ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(uvp-bench PRIVATE
   uvp_map uvp_heap_monitor nlohmann_json::nlohmann_json ${OCTOMAP_LIBRARIES} uvp_host_flags)
-# Section "cycle" (bench_cycle.cpp): the executive, with the lead's Explorer when it exists.
-target_link_libraries(uvp-bench PRIVATE uvp_exec uvp_hal_socketcan)
-if(TARGET uvp_mission)
-  target_link_libraries(uvp-bench PRIVATE uvp_mission)
-  target_compile_definitions(uvp-bench PRIVATE UVP_BENCH_HAVE_EXPLORER=1)
-endif()
+# Section "cycle" (bench_cycle.cpp): the executive with the Explorer, at full capacity.
+target_link_libraries(uvp-bench PRIVATE uvp_exec uvp_hal_socketcan uvp_mission)

@@ -6,9 +6,7 @@
 // the in-process bus, fed by a peer that plays navigation (a slow loop inside the box) and a
 // sonar head sweeping the commanded sector over a scene of round structures. The box is the
 // largest the grid holds (config::kMaxGridCells at 0.5 m); the ticks run long enough for the
-// RRT* pool to reach config::kMaxTreeNodes. The core is the lead's uvp::Explorer when the build
-// has it (UVP_BENCH_HAVE_EXPLORER), else the executive's stand-in core (cycle.core says which;
-// stand-in figures measure the executive only, not planning).
+// RRT* pool to reach config::kMaxTreeNodes. The core is the flight firmware's uvp::Explorer.
 //
 // Keys:
 //   cycle.p50_us, cycle.p99_us, cycle.max_us   time of one tick (pollBus + tick), exploring only
@@ -34,29 +32,21 @@
 #include "firmware/config/uvp_config.hpp"
 #include "firmware/exec/bench_peer.hpp"
 #include "firmware/exec/flight_app.hpp"
-#include "firmware/exec/standin_core.hpp"
 #include "firmware/support/heap_monitor.hpp"
 #include "hal/clock.hpp"
 #include "hal/inprocess/inprocess_bus.hpp"
 #include "hal/socketcan/socketcan_bus.hpp"
 #include "host/bench/bench_registry.hpp"
 
-#if defined(UVP_BENCH_HAVE_EXPLORER)
 #include "firmware/core/mission/explorer.hpp"
-#endif
 
 namespace {
 
 using namespace uvp;
 using namespace uvp::exec;
 
-#if defined(UVP_BENCH_HAVE_EXPLORER)
 Explorer g_core;
 constexpr const char* kCoreName = "explorer";
-#else
-StandInCore g_core;
-constexpr const char* kCoreName = "stand-in";
-#endif
 
 // Round structures (centre north/east, radius) the simulated head sees.
 const BenchPeer::Circle kScene[] = {{Vec2f(10.0f, 0.0f), 6.0f},   {Vec2f(40.0f, -30.0f), 4.0f},

@@ -164,12 +164,11 @@ void scenarioMission(Session& s) {
 void scenarioDropout(Session& s) {
   if (!startMission(s)) return;
   s.run(1000000);
-  // A real core scans in place first (zero surge): wait until it drives, so that "zero surge"
-  // below means something. The stand-in core never drives: then the check is trivially true.
+  // The core scans in place first (zero surge): wait until it drives, so that "zero surge"
+  // below means something.
   const TimeUs t_moving =
       s.waitFor([&] { return s.peer.inbox().last_setpoints.surge_mps > 0.0f; }, 25000000);
-  std::printf("INFO %s\n", t_moving != 0 ? "core drives forward before the dropout"
-                                          : "core never drove (stand-in?): zero-surge check trivial");
+  check(t_moving != 0, "core drives forward before the dropout");
   check(exploringHealthy(s), "exploring before the dropout");
   s.peer.nav_silent = true;
   const TimeUs t_last_nav = s.last_nav_sent;
