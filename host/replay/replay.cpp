@@ -1,5 +1,7 @@
 #include "host/replay/replay.hpp"
 
+#include "host/replay/firmware_view.hpp"
+
 #include <chrono>
 #include <cstring>
 #include <sstream>
@@ -252,33 +254,14 @@ std::uint32_t Replayer::cameraFrames() const {
 }
 
 std::vector<sim::ViewpointMark> Replayer::selectedViewpoints() const {
-  std::vector<sim::ViewpointMark> out;
-  for (const Viewpoint& v : impl_->explorer.viewpoints()) out.push_back({v.position_ne, v.heading_rad});
-  return out;
+  return replay::selectedViewpoints(impl_->explorer);
 }
-
 std::vector<sim::ViewpointMark> Replayer::discardedViewpoints() const {
-  std::vector<sim::ViewpointMark> out;
-  for (const DiscardedViewpoint& d : impl_->explorer.discardedViewpoints()) {
-    out.push_back({d.viewpoint.position_ne, d.viewpoint.heading_rad});
-  }
-  return out;
+  return replay::discardedViewpoints(impl_->explorer);
 }
-
-std::vector<Vec2f> Replayer::plannedPath() const {
-  const Path& path = impl_->explorer.flownPath();
-  return std::vector<Vec2f>(path.points_ne.begin(), path.points_ne.end());
-}
-
+std::vector<Vec2f> Replayer::plannedPath() const { return replay::plannedPath(impl_->explorer); }
 bool Replayer::riskLayer(sim::FloatLayer& out) const {
-  const RiskMap& risk = impl_->explorer.riskMap();
-  if (!risk.ready()) return false;
-  out.geometry = risk.geometry();
-  out.values.assign(static_cast<std::size_t>(out.geometry.cellCount()), 0.0f);
-  for (std::int32_t i = 0; i < out.geometry.cellCount(); ++i) {
-    out.values[static_cast<std::size_t>(i)] = risk.risk(out.geometry.centreOf(out.geometry.coordOf(i)));
-  }
-  return true;
+  return replay::riskLayer(impl_->explorer, out);
 }
 
 }  // namespace uvp::replay

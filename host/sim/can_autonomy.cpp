@@ -1,5 +1,7 @@
 #include "host/sim/can_autonomy.hpp"
 
+#include "host/replay/firmware_view.hpp"
+
 #include <algorithm>
 #include <iostream>
 
@@ -52,38 +54,20 @@ void CanAutonomy::receiveAll(ActuatorCommands* out) {
   for (int guard = 0; guard < 100000 && io_->bus.receive(f) == hal::CanStatus::ok; ++guard) {
     if (f.timestamp_us <= 0) f.timestamp_us = io_->clock.nowUs();
     frames_.push_back(f);
-    std::uint8_t counter = 0;
-    if (f.id == proto::messageDef<proto::SetpointsMsg>().id) {
-      proto::SetpointsMsg m;
-      if (out && proto::decode(f, m, counter) == proto::CodecStatus::ok) {
-        out->surge_mps = m.surge_mps;
-        out->heading_rad = m.heading_rad;
-        out->depth_m = m.depth_m;
-      }
-    } else if (f.id == proto::messageDef<proto::ServoCommandMsg>().id) {
-      proto::ServoCommandMsg m;
-      if (out && proto::decode(f, m, counter) == proto::CodecStatus::ok) {
-        out->has_sonar_sector = true;
-        out->sonar_left_rad = m.left_limit_rad;
-        out->sonar_right_rad = m.right_limit_rad;
-        out->sonar_step_rad = m.step_rad;
-      }
-    } else if (f.id == proto::messageDef<proto::HeartbeatMsg>().id) {
-      proto::HeartbeatMsg m;
-      if (proto::decode(f, m, counter) == proto::CodecStatus::ok) {
-        got_heartbeat_ = true;
-        last_state_ = static_cast<std::uint8_t>(m.state);
-        heap_after_init_ = m.heap_allocs_after_init;
-      }
-    } else if (f.id == proto::messageDef<proto::MissionReplyMsg>().id) {
-      proto::MissionReplyMsg m;
-      if (proto::decode(f, m, counter) == proto::CodecStatus::ok && m.commander_id == kCommanderId &&
-          m.request_seq == request_seq_) {
-        got_reply_ = true;
-        last_accepted_ = m.result == proto::ReplyResult::accepted;
-        last_reason_ = static_cast<std::uint8_t>(m.reason);
-        last_state_ = static_cast<std::uint8_t>(m.state);
-      }
+    // Decoded per frame, so that a reply counts only when it answers our latest request.
+    replay::FirmwareStatus st{};
+    st.reply_commander = kCommanderId;
+    if (!replay::decodeFirmwareFrame(f, out, st)) continue;
+    if (st.got_heartbeat) {
+      got_heartbeat_ = true;
+      last_state_ = st.state;
+      heap_after_init_ = st.heap_allocs_after_init;
+    }
+    if (st.got_reply && st.reply_seq == request_seq_) {
+      got_reply_ = true;
+      last_accepted_ = st.reply_accepted;
+      last_reason_ = st.reply_reason;
+      last_state_ = st.state;
     }
   }
 }

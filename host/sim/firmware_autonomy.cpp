@@ -10,6 +10,7 @@
 #include "hal/candump_log.hpp"
 #include "hal/clock.hpp"
 #include "hal/inprocess/inprocess_bus.hpp"
+#include "host/replay/firmware_view.hpp"
 #include "host/replay/replay.hpp"
 #include "protocols/channel.hpp"
 #include "protocols/codec.hpp"
@@ -40,6 +41,7 @@ struct FirmwareAutonomy::Impl {
 
 FirmwareAutonomy::FirmwareAutonomy() : impl_(std::make_unique<Impl>()) {
   impl_->sim_bus = impl_->hub.attach();
+  status_.reply_commander = kCommanderId;
 }
 FirmwareAutonomy::~FirmwareAutonomy() = default;
 
@@ -69,36 +71,7 @@ void FirmwareAutonomy::drainReplies(ActuatorCommands* out) {
   hal::CanFrame f;
   for (int guard = 0; guard < 4096 && impl_->sim_bus->receive(f) == hal::CanStatus::ok; ++guard) {
     bus_frames_.push_back(f);
-    std::uint8_t counter = 0;
-    if (f.id == proto::messageDef<proto::SetpointsMsg>().id) {
-      proto::SetpointsMsg m;
-      if (out && proto::decode(f, m, counter) == proto::CodecStatus::ok) {
-        out->surge_mps = m.surge_mps;
-        out->heading_rad = m.heading_rad;
-        out->depth_m = m.depth_m;
-      }
-    } else if (f.id == proto::messageDef<proto::ServoCommandMsg>().id) {
-      proto::ServoCommandMsg m;
-      if (out && proto::decode(f, m, counter) == proto::CodecStatus::ok) {
-        out->has_sonar_sector = true;
-        out->sonar_left_rad = m.left_limit_rad;
-        out->sonar_right_rad = m.right_limit_rad;
-        out->sonar_step_rad = m.step_rad;
-      }
-    } else if (f.id == proto::messageDef<proto::HeartbeatMsg>().id) {
-      proto::HeartbeatMsg m;
-      if (proto::decode(f, m, counter) == proto::CodecStatus::ok) {
-        last_state_ = static_cast<std::uint8_t>(m.state);
-      }
-    } else if (f.id == proto::messageDef<proto::MissionReplyMsg>().id) {
-      proto::MissionReplyMsg m;
-      if (proto::decode(f, m, counter) == proto::CodecStatus::ok) {
-        got_reply_ = true;
-        last_accepted_ = m.result == proto::ReplyResult::accepted;
-        last_reason_ = static_cast<std::uint8_t>(m.reason);
-        last_state_ = static_cast<std::uint8_t>(m.state);
-      }
-    }
+    (void)replay::decodeFirmwareFrame(f, out, status_);
   }
 }
 
@@ -112,18 +85,18 @@ bool FirmwareAutonomy::start(const MissionSetup& setup, std::string& err) {
   }
   // The operator's commands, as the topside sends them: configure, then start.
   auto command = [&](const hal::CanFrame& frame, const char* what) -> bool {
-    got_reply_ = false;
+    status_.got_reply = false;
     if (!sendFromSim(frame)) {
       err = std::string("could not send the ") + what + " command";
       return false;
     }
-    for (std::int64_t k = 0; k < kRepliesWaitTicks && !got_reply_; ++k) {
+    for (std::int64_t k = 0; k < kRepliesWaitTicks && !status_.got_reply; ++k) {
       pumpFirmware(impl_->clock.nowUs(), false);
       drainReplies(nullptr);
     }
-    if (!got_reply_ || !last_accepted_) {
+    if (!status_.got_reply || !status_.reply_accepted) {
       err = std::string("firmware refused the ") + what + " command (reason " +
-            std::to_string(last_reason_) + ")";
+            std::to_string(status_.reply_reason) + ")";
       return false;
     }
     return true;
@@ -197,41 +170,23 @@ void FirmwareAutonomy::step(TimeUs now, const SensorBatch& in, ActuatorCommands&
 
   pumpFirmware(now, true);
   drainReplies(&out);
-  const auto state = static_cast<proto::FirmwareState>(last_state_);
+  const auto state = static_cast<proto::FirmwareState>(status_.state);
   out.mission_complete = state == proto::FirmwareState::complete;
   out.fault = state == proto::FirmwareState::aborted;
 }
 
 const Grid* FirmwareAutonomy::labelGrid() const { return &impl_->explorer.grid(); }
-
 std::vector<ViewpointMark> FirmwareAutonomy::selectedViewpoints() const {
-  std::vector<ViewpointMark> out;
-  for (const Viewpoint& v : impl_->explorer.viewpoints()) out.push_back({v.position_ne, v.heading_rad});
-  return out;
+  return replay::selectedViewpoints(impl_->explorer);
 }
-
 std::vector<ViewpointMark> FirmwareAutonomy::discardedViewpoints() const {
-  std::vector<ViewpointMark> out;
-  for (const DiscardedViewpoint& d : impl_->explorer.discardedViewpoints()) {
-    out.push_back({d.viewpoint.position_ne, d.viewpoint.heading_rad});
-  }
-  return out;
+  return replay::discardedViewpoints(impl_->explorer);
 }
-
 std::vector<Vec2f> FirmwareAutonomy::plannedPath() const {
-  const Path& path = impl_->explorer.flownPath();
-  return std::vector<Vec2f>(path.points_ne.begin(), path.points_ne.end());
+  return replay::plannedPath(impl_->explorer);
 }
-
 bool FirmwareAutonomy::riskLayer(FloatLayer& out) const {
-  const RiskMap& risk = impl_->explorer.riskMap();
-  if (!risk.ready()) return false;
-  out.geometry = risk.geometry();
-  out.values.assign(static_cast<std::size_t>(out.geometry.cellCount()), 0.0f);
-  for (std::int32_t i = 0; i < out.geometry.cellCount(); ++i) {
-    out.values[static_cast<std::size_t>(i)] = risk.risk(out.geometry.centreOf(out.geometry.coordOf(i)));
-  }
-  return true;
+  return replay::riskLayer(impl_->explorer, out);
 }
 
 std::string FirmwareAutonomy::diagnosticsJson() const {

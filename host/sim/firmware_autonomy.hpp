@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "hal/can_frame.hpp"
+#include "host/replay/firmware_view.hpp"
 #include "host/sim/autonomy.hpp"
 
 namespace uvp::sim {
@@ -53,10 +54,7 @@ class FirmwareAutonomy final : public Autonomy {
   std::vector<std::uint32_t> cycle_us_;
   std::vector<hal::CanFrame> bus_frames_;
   std::int64_t heap_after_init_ = 0;
-  std::uint8_t last_state_ = 0;
-  bool got_reply_ = false;
-  bool last_accepted_ = false;
-  std::uint8_t last_reason_ = 0;
+  replay::FirmwareStatus status_{};  // what the firmware's frames said (heartbeat, replies)
 };
 
 }  // namespace uvp::sim
