@@ -35,6 +35,30 @@ bool riskLayer(const Explorer& explorer, sim::FloatLayer& out) {
   return true;
 }
 
+proto::MissionConfigureMsg configureCommand(const sim::MissionSetup& setup,
+                                            std::uint8_t commander_id, std::uint8_t request_seq) {
+  proto::MissionConfigureMsg c;
+  c.commander_id = commander_id;
+  c.request_seq = request_seq;
+  c.camera_side = setup.camera_side;
+  c.origin_north_m = setup.box_origin_ne.x();
+  c.origin_east_m = setup.box_origin_ne.y();
+  c.size_north_m = setup.box_size_ne.x();
+  c.size_east_m = setup.box_size_ne.y();
+  c.resolution_m = setup.resolution_m;
+  c.depth_m = setup.depth_m;
+  return c;
+}
+
+proto::MissionControlMsg controlCommand(proto::MissionCommand command, std::uint8_t commander_id,
+                                        std::uint8_t request_seq) {
+  proto::MissionControlMsg m;
+  m.commander_id = commander_id;
+  m.command = command;
+  m.request_seq = request_seq;
+  return m;
+}
+
 bool decodeFirmwareFrame(const hal::CanFrame& f, sim::ActuatorCommands* out,
                          FirmwareStatus& status) {
   std::uint8_t counter = 0;

@@ -8,6 +8,7 @@
 
 #include "firmware/core/mission/explorer.hpp"
 #include "hal/can_frame.hpp"
+#include "protocols/message_set.hpp"
 #include "host/sim/autonomy.hpp"
 
 namespace uvp::replay {
@@ -18,6 +19,14 @@ std::vector<sim::ViewpointMark> discardedViewpoints(const Explorer& explorer);
 std::vector<Vec2f> plannedPath(const Explorer& explorer);
 // Risk at every cell centre; false before the risk map was first computed.
 bool riskLayer(const Explorer& explorer, sim::FloatLayer& out);
+
+// --- Commands the topside sends ---------------------------------------------------------------
+// The operator's mission inputs as the configure command.
+proto::MissionConfigureMsg configureCommand(const sim::MissionSetup& setup,
+                                            std::uint8_t commander_id, std::uint8_t request_seq);
+// A start/pause/resume/abort command.
+proto::MissionControlMsg controlCommand(proto::MissionCommand command, std::uint8_t commander_id,
+                                        std::uint8_t request_seq);
 
 // --- Frames the firmware sends ------------------------------------------------------------------
 // What the latest firmware frames said besides the actuator commands.

@@ -101,26 +101,15 @@ bool FirmwareAutonomy::start(const MissionSetup& setup, std::string& err) {
     }
     return true;
   };
-  proto::MissionConfigureMsg c;
-  c.commander_id = kCommanderId;
-  c.request_seq = ++impl_->request_seq;
-  c.camera_side = setup.camera_side;
-  c.origin_north_m = setup.box_origin_ne.x();
-  c.origin_east_m = setup.box_origin_ne.y();
-  c.size_north_m = setup.box_size_ne.x();
-  c.size_east_m = setup.box_size_ne.y();
-  c.resolution_m = setup.resolution_m;
-  c.depth_m = setup.depth_m;
+  const proto::MissionConfigureMsg c = replay::configureCommand(setup, kCommanderId, ++impl_->request_seq);
   hal::CanFrame frame;
   if (impl_->configure_tx.encode(c, frame) != proto::CodecStatus::ok) {
     err = "mission configuration does not fit the protocol's ranges";
     return false;
   }
   if (!command(frame, "configure")) return false;
-  proto::MissionControlMsg s;
-  s.commander_id = kCommanderId;
-  s.command = proto::MissionCommand::start;
-  s.request_seq = ++impl_->request_seq;
+  const proto::MissionControlMsg s =
+      replay::controlCommand(proto::MissionCommand::start, kCommanderId, ++impl_->request_seq);
   if (impl_->control_tx.encode(s, frame) != proto::CodecStatus::ok) {
     err = "start command does not encode";
     return false;
