@@ -71,7 +71,7 @@ constexpr KeyDef kKeys[] = {
     I("servo_stall_timeout_ms", 100, 60000, &FwConfig::servo_stall_timeout_ms),
     I("servo_min_recommand_interval_ms", 100, 60000, &FwConfig::servo_min_recommand_interval_ms),
     R("servo_recommand_threshold_deg", 0.0, 60.0, &FwConfig::servo_recommand_threshold_deg),
-    I("planner_iterations_per_tick", 0, 100000, &FwConfig::planner_iterations_per_tick),
+    I("planner_iterations_per_tick", 1, 100000, &FwConfig::planner_iterations_per_tick),
     I("rx_frames_per_tick", 1, 1024, &FwConfig::rx_frames_per_tick),
     I("beams_per_tick", 1, 256, &FwConfig::beams_per_tick),
     I("heartbeat_period_ms", 10, 1000, &FwConfig::heartbeat_period_ms),

@@ -148,7 +148,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   cfg.commander_id = kCommander;
   cfg.lock_memory = false;
   const std::uint8_t cmode = in.u8();
-  constexpr std::int32_t kIterations[4] = {0, 5, 30, 200};
+  constexpr std::int32_t kIterations[4] = {1, 5, 30, 200};
   cfg.planner_iterations_per_tick = kIterations[cmode & 3u];
   cfg.rx_frames_per_tick = 1 + ((cmode >> 2) & 3u) * 40;
   cfg.beams_per_tick = 1 + ((cmode >> 4) & 3u) * 10;

@@ -336,7 +336,6 @@ void Explorer::startPlanning(TimeUs now_us, const Pose2& pose) {
     abandonTarget(now_us);
     return;
   }
-  plan_started_us_ = now_us;
   plan_iterations_ = 0;
   if (motion_ == Motion::following) {
     replanning_ = true;  // keep flying the current path until the new one is ready
@@ -406,7 +405,8 @@ void Explorer::planSlice(TimeUs now_us, const Pose2& pose, std::uint32_t planner
     } else {
       abandonTarget(now_us);
     }
-  } else if (now_us - plan_started_us_ > tuning_.max_plan_time_us) {
+  } else if (plan_iterations_ >= tuning_.max_plan_iterations ||
+             (slice.status == RrtStatus::pool_full && !planner_.hasSolution())) {
     abandonTarget(now_us);
   }
 }

@@ -109,7 +109,10 @@ struct ExplorerTuning {
   SectorParams sector{};    // range and sector width overwritten from the MissionSpec
   TimeUs view_period_us = 1000000;       // objects, risk, viewpoints, next-best view: 1 Hz
   std::uint32_t min_plan_iterations = 300;  // RRT* iterations before the first path is flown
-  TimeUs max_plan_time_us = 20000000;    // no path by then: the viewpoint is unreachable
+  // No path after this many iterations (or a full node pool): the viewpoint is unreachable.
+  // Counted in iterations, not time, so that a busy computer, a fault pause or a late tick
+  // only slows planning down and never turns a reachable viewpoint into an abandoned one.
+  std::uint32_t max_plan_iterations = 40000;  // 20 s at the default 200 iterations per 100 ms tick
   float replan_target_shift_m = 1.0f;    // a kept viewpoint that crept farther is re-planned to
   float initial_scan_turn_rad = kTwoPi;  // turn in place at start so the sonar sees all round
   float camera_depth_tolerance_m = 0.5f; // camera footprints count only near mission depth
@@ -197,7 +200,6 @@ class Explorer final : public MissionCore {
   bool replanning_ = false;         // following the old path while planning to a new target
   bool search_done_ = false;
   std::uint32_t search_visited_ = 0;  // bit i: search point i handed out
-  TimeUs plan_started_us_ = 0;
   std::uint64_t plan_iterations_ = 0;
   TimeUs last_step_us_ = 0;
   bool have_last_step_ = false;

@@ -196,3 +196,34 @@ TEST_CASE("MIS-04 nothing in the box: search the centre and the quadrants, then 
     CHECK(closest[i] < 1.5f);
   }
 }
+
+TEST_CASE("MIS-08 a starved planner only plans slower: the viewpoint is not given up", "[mission]") {
+  // One iteration per tick (a computer far too busy): min_plan_iterations (300) take 30 s of
+  // mission time, longer than any sensible time budget. The give-up rule counts iterations, so
+  // the first viewpoint is still reached by a planned path, not abandoned.
+  GridConfigError ge;
+  REQUIRE(g_explorer.configure(wallSpec(), ge) == ExplorerError::ok);
+  REQUIRE(g_explorer.tuning().min_plan_iterations * 100000ull > 20000000ull);
+  Kinematic v;
+  v.nav.north_m = -5.0f;
+  v.nav.depth_m = 1.5f;
+  const Block block{6.0f, 8.0f, -8.0f, 8.0f};
+  float head = -degToRad(60.0f);
+  float head_dir = 1.0f;
+  ExplorerOutput out;
+  for (int k = 0; k < 2000 && g_explorer.counters().paths_flown == 0; ++k) {
+    const TimeUs now = k * 100000;
+    v.nav.time_us = now;
+    for (int b = 0; b < 3; ++b) {
+      g_explorer.addBeam(idealBeam(v.nav, head, block, now));
+      head += head_dir * degToRad(1.8f);
+      if (std::fabs(head) > degToRad(60.0f)) head_dir = -head_dir;
+    }
+    g_explorer.step(now, v.nav, 1, out);
+    v.apply(out, 0.1f);
+  }
+  const ExplorerCounters& c = g_explorer.counters();
+  INFO("chosen " << c.targets_chosen << " unreachable " << c.targets_unreachable);
+  REQUIRE(c.paths_flown == 1);
+  REQUIRE(c.targets_unreachable == 0);
+}
