@@ -151,6 +151,7 @@ void writeRunOutputs(const World& world, const Autonomy& autonomy, const RunResu
   FloatLayer risk;
   if (autonomy.riskLayer(risk)) writeRiskFigure(world, risk, dir + "/risk.png");
   writeTrajectoryCsv(run, dir + "/trajectory.csv");
+  writeCameraFramesCsv(run, dir + "/camera_frames.csv");
   (void)autonomy.writeBusLog(dir + "/bus.log");  // only autonomies that speak CAN have one
   {
     std::ofstream diag(dir + "/autonomy.json");

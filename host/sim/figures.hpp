@@ -37,6 +37,8 @@ void writeMapFigure(const World& world, const MapFigureData& data, const std::st
 void writeRiskFigure(const World& world, const FloatLayer& layer, const std::string& path);
 // time, true pose, reported pose, one row per trajectory sample.
 void writeTrajectoryCsv(const RunResult& run, const std::string& path);
+// Every camera frame with the ground-truth scorer's verdict (the views_within_5deg denominator).
+void writeCameraFramesCsv(const RunResult& run, const std::string& path);
 // Two histograms side by side (e.g. coverage and min clearance over a campaign).
 void writeHistogramFigure(const std::vector<double>& a, const std::string& a_title,
                           const std::vector<double>& b, const std::string& b_title,

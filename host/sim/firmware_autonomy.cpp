@@ -189,6 +189,7 @@ std::string FirmwareAutonomy::diagnosticsJson() const {
                    {"paths_flown", e.paths_flown}, {"paths_invalidated", e.paths_invalidated},
                    {"start_escapes", e.start_escapes}, {"planner_errors", e.planner_errors},
                    {"fallback_viewpoints", e.fallback_viewpoints},
+                   {"viewpoints_unreachable", e.viewpoints_unreachable},
                    {"phase", static_cast<int>(impl_->explorer.phase())},
                    {"last_planner_error", describe(impl_->explorer.lastPlannerError())},
                    {"viewpoints_left", impl_->explorer.viewpoints().size()}};
@@ -208,6 +209,7 @@ std::string FirmwareAutonomy::diagnosticsJson() const {
     j["viewpoints"] = {{"range_candidates", g.range_candidates},
                        {"camera_candidates", g.camera_candidates},
                        {"skipped_no_structure", g.skipped_no_structure},
+                       {"range_turned", g.range_turned},
                        {"merged", g.merged},
                        {"camera_fallback_candidates", g.camera_fallback_candidates},
                        {"camera_fallback_kept", g.camera_fallback_kept},

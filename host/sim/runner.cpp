@@ -178,7 +178,10 @@ RunResult MissionRunner::run(Autonomy& autonomy) {
       next_ping += ping_period;
     }
     while (t >= next_frame) {
-      camera.frame(s.position_ne, s.yaw_rad, s.depth_m);
+      const FrameResult fr = camera.frame(s.position_ne, s.yaw_rad, s.depth_m);
+      res.frames_log.push_back(FrameSample{static_cast<double>(t) * 1e-6, s.position_ne, s.yaw_rad,
+                                           s.surge_mps, s.yaw_rate_rad_s, fr.on_structure,
+                                           fr.axis_angle_deg, fr.samples_new});
       ++res.frames;
       next_frame += frame_period;
     }

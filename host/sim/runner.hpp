@@ -49,10 +49,23 @@ struct TrajectorySample {
   double surge_mps = 0.0;
 };
 
+// One camera frame, as the ground-truth scorer saw it (camera_frames.csv).
+struct FrameSample {
+  double t_s = 0.0;
+  V2 truth_ne{0.0, 0.0};
+  double truth_yaw_rad = 0.0;
+  double surge_mps = 0.0;
+  double yaw_rate_rad_s = 0.0;
+  bool on_structure = false;
+  double axis_angle_deg = 0.0;  // angle between the reversed optical axis and the normal
+  int samples_new = 0;          // outline samples seen for the first time
+};
+
 struct RunResult {
   Metrics metrics;
   std::string message;  // why it ended, one line (fault reason, start error, ...)
   std::vector<TrajectorySample> trajectory;
+  std::vector<FrameSample> frames_log;  // every camera frame
   std::vector<OutlineSample> outline;  // scored outline samples
   std::vector<bool> outline_seen;      // camera coverage per sample
   std::vector<double> coverage_by_structure;

@@ -180,6 +180,13 @@ void Explorer::viewCycle(TimeUs now_us, const Pose2& pose) {
     if (has_target_) startPlanning(now_us, pose);
   }
   (void)generator_.generate(grid_, objects_, viewpoints_);  // capacity: counted in stats()
+  // Viewpoints in water the vehicle cannot get to (inside a structure, behind a gap narrower
+  // than the vehicle) are dropped before anyone plans to them (MIS-11): a plan there could only
+  // fail after its whole iteration budget, with the vehicle waiting.
+  if (!risk_.reachableKnown() || !risk_.reachable(pose.position_ne)) {
+    (void)risk_.computeReachable(pose.position_ne);  // false only outside the box: all kept
+  }
+  dropUnreachableViewpoints();
   // A structure whose camera viewpoints were all visited without resolving them is stuck too:
   // widen its candidates to every unviewed surface cell (VIEW-22, MIS-05).
   ViewpointGenerator::StructureMask stuck{};
@@ -194,7 +201,10 @@ void Explorer::viewCycle(TimeUs now_us, const Pose2& pose) {
     stuck[id] = stuck[id] && !has_fresh[id];
     any_stuck = any_stuck || stuck[id];
   }
-  if (any_stuck) counters_.fallback_viewpoints += generator_.appendFallback(grid_, objects_, stuck, viewpoints_);
+  if (any_stuck) {
+    counters_.fallback_viewpoints += generator_.appendFallback(grid_, objects_, stuck, viewpoints_);
+    dropUnreachableViewpoints();
+  }
 
   // Structures with work left: those that still own a viewpoint.
   structures_total_ = 0;
@@ -218,6 +228,15 @@ void Explorer::viewCycle(TimeUs now_us, const Pose2& pose) {
 
   if (motion_ == Motion::initial_scan || motion_ == Motion::dwelling) return;
   chooseTarget(now_us, pose);
+}
+
+void Explorer::dropUnreachableViewpoints() {
+  for (std::size_t i = viewpoints_.size(); i-- > 0;) {  // bound: the set's size
+    if (!risk_.reachable(viewpoints_[i].position_ne)) {
+      viewpoints_.swapRemove(i);
+      ++counters_.viewpoints_unreachable;
+    }
+  }
 }
 
 void Explorer::chooseTarget(TimeUs now_us, const Pose2& pose) {
@@ -328,7 +347,19 @@ void Explorer::startPlanning(TimeUs now_us, const Pose2& pose) {
     return;
   }
   if (start != pose.position_ne) ++counters_.start_escapes;
-  const RrtStatus status = planner_.start(risk_, start, target_.position_ne, seed_);
+  // Camera viewpoint: aim at the start of the approach leg when the leg is free (MIS-10).
+  Vec2f goal = target_.position_ne;
+  approach_leg_ = false;
+  const float leg_m = tuning_.camera_approach_leg_m;
+  if (!target_is_search_ && target_.kind == ViewpointKind::camera && leg_m > 0.0f &&
+      (target_.position_ne - start).norm() > leg_m) {
+    const Vec2f leg_start = target_.position_ne - leg_m * headingVector(target_.heading_rad);
+    if (risk_.stateValid(leg_start) && risk_.motionValid(leg_start, target_.position_ne)) {
+      goal = leg_start;
+      approach_leg_ = true;
+    }
+  }
+  const RrtStatus status = planner_.start(risk_, start, goal, seed_);
   seed_ = seed_ * 1664525u + 1013904223u;  // next plan, next stream; deterministic
   if (status != RrtStatus::ok) {
     ++counters_.planner_errors;
@@ -397,6 +428,10 @@ void Explorer::planSlice(TimeUs now_us, const Pose2& pose, std::uint32_t planner
       plan_iterations_ >= tuning_.min_plan_iterations || slice.status == RrtStatus::pool_full;
   if (planner_.hasSolution() && enough) {
     flown_path_ = planner_.bestPath();
+    if (approach_leg_ && !flown_path_.empty() && flown_path_.points_ne.size() < flown_path_.points_ne.capacity()) {
+      flown_path_.cost += risk_.segmentCost(flown_path_.points_ne.back(), target_.position_ne);
+      (void)flown_path_.points_ne.push_back(target_.position_ne);  // room checked above
+    }
     const float final_heading = target_is_search_ ? NAN : target_.heading_rad;
     replanning_ = false;
     if (los_.follow(flown_path_, final_heading) == LosError::ok) {

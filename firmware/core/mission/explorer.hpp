@@ -113,6 +113,12 @@ struct ExplorerTuning {
   // Counted in iterations, not time, so that a busy computer, a fault pause or a late tick
   // only slows planning down and never turns a reachable viewpoint into an abandoned one.
   std::uint32_t max_plan_iterations = 40000;  // 20 s at the default 200 iterations per 100 ms tick
+  // Camera viewpoints are approached along their own heading: the planner aims at a point this
+  // far behind the viewpoint and the path ends with a straight leg to it, so the vehicle
+  // arrives flying along the surface with the camera already square to it instead of turning
+  // in place in front of it (0 = plan to the viewpoint itself). Used only when that leg is
+  // free and the vehicle is farther away than the leg is long.
+  float camera_approach_leg_m = 3.0f;
   float replan_target_shift_m = 1.0f;    // a kept viewpoint that crept farther is re-planned to
   float initial_scan_turn_rad = kTwoPi;  // turn in place at start so the sonar sees all round
   float camera_depth_tolerance_m = 0.5f; // camera footprints count only near mission depth
@@ -132,6 +138,7 @@ struct ExplorerCounters {
   std::uint64_t start_escapes = 0;        // planned from a nearby valid point (start invalid)
   std::uint64_t planner_errors = 0;
   std::uint64_t fallback_viewpoints = 0;  // camera viewpoints added for stuck structures
+  std::uint64_t viewpoints_unreachable = 0;  // dropped: in water the vehicle cannot reach
 };
 
 // The real MissionCore. About 3.5 MB of state: place it in static storage.
@@ -165,6 +172,7 @@ class Explorer final : public MissionCore {
 
   void viewCycle(TimeUs now_us, const Pose2& pose);
   void chooseTarget(TimeUs now_us, const Pose2& pose);
+  void dropUnreachableViewpoints();
   void startPlanning(TimeUs now_us, const Pose2& pose);
   void planSlice(TimeUs now_us, const Pose2& pose, std::uint32_t planner_iterations);
   bool findValidStart(const Vec2f& near_ne, Vec2f& start_ne) const;
@@ -198,6 +206,7 @@ class Explorer final : public MissionCore {
   Viewpoint target_{};
   bool target_is_search_ = false;   // heading for the box centre, nothing found yet
   bool replanning_ = false;         // following the old path while planning to a new target
+  bool approach_leg_ = false;       // the plan aims at the approach point: append the leg
   bool search_done_ = false;
   std::uint32_t search_visited_ = 0;  // bit i: search point i handed out
   std::uint64_t plan_iterations_ = 0;

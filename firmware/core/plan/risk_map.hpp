@@ -9,7 +9,7 @@
 // must be allowed to enter unexplored water; the sonar sees ahead before it gets there). See
 // sdd.md (PLAN-02).
 //
-// Storage: fixed arrays of config::kMaxGridCells inside the object (about 0.8 MB): place the
+// Storage: fixed arrays of config::kMaxGridCells inside the object (about 1.6 MB): place the
 // object in static storage. Not thread-safe: refresh() and the queries must not overlap.
 #pragma once
 
@@ -132,6 +132,23 @@ class RiskMap {
   float segmentCostLowerBound(float clearance_a_m, float clearance_b_m, float length_m) const;
   bool segmentRiskFree(float clearance_a_m, float clearance_b_m, float length_m) const;
 
+  // Reachability (PLAN-09): the cells the vehicle can get to from `from_ne` on the last refresh,
+  // by a 4-connected flood fill over the passable cells, those whose centre lies farther than
+  // vehicle_radius_m from every obstacle cell centre. That is half a cell more permissive than
+  // stateValid at the centre, so a viewpoint the planner could reach is never called
+  // unreachable; a sealed region (the inside of a structure whose walls the sonar has seen, the
+  // far side of a gap narrower than the vehicle) is. The flood starts at the cell of `from_ne`,
+  // or, when that cell is not passable (the vehicle, or its drifting estimate, is close to a
+  // wall), at the nearest passable cell within kReachSeedSearchCells.
+  // O(cells) with a fixed queue. False, and reachability unknown (reachable() true everywhere),
+  // before a refresh, for a point outside the box or non-finite, or with no passable cell near.
+  bool computeReachable(const Vec2f& from_ne);
+  static constexpr std::int32_t kReachSeedSearchCells = 8;
+  // True when p's cell was reached by the last computeReachable on the current refresh. Before
+  // any computation on this refresh: true (unknown is not evidence against a viewpoint). O(1).
+  bool reachable(const Vec2f& p_ne) const;
+  bool reachableKnown() const { return ready_ && reach_revision_ == revision_; }
+
   // Obstacle mask as the last refresh saw it (out-of-bounds reads false).
   bool obstacleAt(const CellCoord& c) const {
     return geometry_.inBounds(c) && obstacle_[static_cast<std::size_t>(geometry_.indexOf(c))] != 0;
@@ -158,6 +175,11 @@ class RiskMap {
   std::array<float, static_cast<std::size_t>(config::kMaxGridCells)> dist_m_{};
   // Per cell: 1 if the cell was an obstacle at the last refresh.
   std::array<std::uint8_t, static_cast<std::size_t>(config::kMaxGridCells)> obstacle_{};
+  // Per cell: 1 if reached by the last computeReachable (valid while reach_revision_ == revision_).
+  std::array<std::uint8_t, static_cast<std::size_t>(config::kMaxGridCells)> reached_{};
+  // Flood-fill queue: every cell enters at most once, so kMaxGridCells entries always suffice.
+  std::array<std::int32_t, static_cast<std::size_t>(config::kMaxGridCells)> flood_queue_{};
+  std::uint32_t reach_revision_ = 0;
   // Scratch of the 1-D lower-envelope pass (one row or column at a time).
   std::array<float, static_cast<std::size_t>(config::kMaxGridSideCells)> line_f_{};
   std::array<float, static_cast<std::size_t>(config::kMaxGridSideCells)> line_d_{};

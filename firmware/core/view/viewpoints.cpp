@@ -301,8 +301,35 @@ void ViewpointGenerator::consider(const Grid& grid, Viewpoint& vp, ViewpointSet&
   vp.heading_rad = cameraHeadingToward(vp.position_ne, target_c, params_.camera_side);
   DiscardReason reason = DiscardReason::no_normal;
   if (!checkValidity(grid, vp, reason)) {
-    discard(geo, vp, reason);
-    return;
+    // Range viewpoint (VIEW-23): the sonar need not look square, only see the target. Before
+    // giving the target up, try directions turned away from the normal, nearest first; the
+    // first valid one stands in. Without this, a frontier whose normal points into unknown
+    // water (the end of the only face seen so far) yields no range viewpoint at all, and the
+    // mission ends with the rest of the structure never explored.
+    bool rescued = false;
+    if (vp.kind == ViewpointKind::range) {
+      constexpr float kTurnsRad[] = {degToRad(30.0f),  degToRad(-30.0f), degToRad(60.0f),
+                                     degToRad(-60.0f), degToRad(90.0f),  degToRad(-90.0f)};
+      for (const float turn : kTurnsRad) {  // bound: six tries
+        Viewpoint alt = vp;
+        const float c = std::cos(turn), s = std::sin(turn);
+        const Vec2f dir(c * nr.normal_ne.x() - s * nr.normal_ne.y(),
+                        s * nr.normal_ne.x() + c * nr.normal_ne.y());
+        alt.position_ne = target_c + standoff * dir;
+        alt.heading_rad = cameraHeadingToward(alt.position_ne, target_c, params_.camera_side);
+        DiscardReason alt_reason = DiscardReason::no_normal;
+        if (checkValidity(grid, alt, alt_reason)) {
+          vp = alt;
+          rescued = true;
+          ++stats_.range_turned;
+          break;
+        }
+      }
+    }
+    if (!rescued) {
+      discard(geo, vp, reason);
+      return;
+    }
   }
   auto get = [](const Viewpoint& v) -> const Viewpoint& { return v; };
   const std::int32_t j = findMerge(kept_buckets_, geo, out, get, vp);

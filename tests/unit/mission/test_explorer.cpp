@@ -227,3 +227,62 @@ TEST_CASE("MIS-08 a starved planner only plans slower: the viewpoint is not give
   REQUIRE(c.paths_flown == 1);
   REQUIRE(c.targets_unreachable == 0);
 }
+
+TEST_CASE("MIS-10 MIS-11 camera viewpoints are approached along their heading; none lies in sealed water",
+          "[mission]") {
+  // The block scene with a sonar that misses one detection in four: missed beams pass through
+  // the block and mark water behind its walls.
+  GridConfigError ge;
+  REQUIRE(g_explorer.configure(wallSpec(), ge) == ExplorerError::ok);
+  const float leg_m = g_explorer.tuning().camera_approach_leg_m;
+  REQUIRE(leg_m > 0.0f);
+  Kinematic v;
+  v.nav.north_m = -5.0f;
+  v.nav.depth_m = 1.5f;
+  const Block block{6.0f, 8.0f, -8.0f, 8.0f};
+  float head = -degToRad(60.0f);
+  float head_dir = 1.0f;
+  ExplorerOutput out;
+  int legs_checked = 0, unreachable_kept = 0;
+  std::uint64_t flown_before = 0;
+  for (int k = 0; k < 3000; ++k) {
+    const TimeUs now = k * 100000;
+    v.nav.time_us = now;
+    for (int b = 0; b < 3; ++b) {
+      Beam beam = idealBeam(v.nav, head, block, now);
+      if ((k * 3 + b) % 4 == 0) {
+        beam.detected = false;  // a missed detection: the beam "sees" through the block
+        beam.range_m = 0.0f;
+      }
+      g_explorer.addBeam(beam);
+      head += head_dir * degToRad(1.8f);
+      if (std::fabs(head) > degToRad(60.0f)) head_dir = -head_dir;
+    }
+    g_explorer.step(now, v.nav, 100, out);
+    v.apply(out, 0.1f);
+    // MIS-11: every viewpoint offered to the next-best-view choice is reachable on the map.
+    for (const Viewpoint& vp : g_explorer.viewpoints()) {
+      if (!g_explorer.riskMap().reachable(vp.position_ne)) ++unreachable_kept;
+    }
+    // MIS-10: a new path to a camera viewpoint ends with the straight leg along its heading.
+    const ExplorerCounters& c = g_explorer.counters();
+    if (c.paths_flown != flown_before) {
+      flown_before = c.paths_flown;
+      const auto& pts = g_explorer.flownPath().points_ne;
+      if (out.has_target && out.phase == ExplorerPhase::inspecting && pts.size() >= 2) {
+        const Vec2f last = pts[pts.size() - 1] - pts[pts.size() - 2];
+        if (std::fabs(last.norm() - leg_m) < 1e-3f &&
+            (pts.back() - out.target_ne).norm() < 1e-4f) {
+          CHECK(std::fabs(wrapPi(headingOf(last) - out.target_heading_rad)) < degToRad(0.5f));
+          CHECK(g_explorer.riskMap().motionValid(pts[pts.size() - 2], pts.back()));
+          ++legs_checked;
+        }
+      }
+    }
+  }
+  const ExplorerCounters& c = g_explorer.counters();
+  INFO("legs " << legs_checked << " flown " << c.paths_flown << " reached " << c.targets_reached);
+  CHECK(unreachable_kept == 0);
+  CHECK(legs_checked >= 1);
+  REQUIRE(g_explorer.riskMap().reachableKnown());
+}

@@ -299,3 +299,74 @@ TEST_CASE("PLAN-05 clearance bounds on the segment cost hold", "[plan][risk][PLA
   REQUIRE(tight > 100);  // the bound does more than cost >= length
   CAPTURE(free_count);
 }
+
+TEST_CASE("PLAN-09 reachability: a sealed region is unreachable, a gap as wide as the vehicle is not",
+          "[plan][risk][PLAN-09]") {
+  REQUIRE(makeBox(g_grid, Vec2f(0, 0), Vec2f(40, 40), 0.5f));
+  REQUIRE(g_risk.setParams(RiskParams{10.0f, 1.5f, 0.8f}) == RiskMapError::ok);
+  // A closed ring of wall (one cell thick) around [10, 20] x [10, 20].
+  fillRect(g_grid, Vec2f(10, 10), Vec2f(20, 10.5f), CellLabel::occupied);
+  fillRect(g_grid, Vec2f(10, 19.5f), Vec2f(20, 20), CellLabel::occupied);
+  fillRect(g_grid, Vec2f(10, 10), Vec2f(10.5f, 20), CellLabel::occupied);
+  fillRect(g_grid, Vec2f(19.5f, 10), Vec2f(20, 20), CellLabel::viewed);
+  REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+  // Unknown until computed: nothing is called unreachable.
+  REQUIRE_FALSE(g_risk.reachableKnown());
+  REQUIRE(g_risk.reachable(Vec2f(15, 15)));
+  REQUIRE(g_risk.computeReachable(Vec2f(5, 5)));
+  REQUIRE(g_risk.reachableKnown());
+  CHECK(g_risk.reachable(Vec2f(5, 5)));
+  CHECK(g_risk.reachable(Vec2f(35, 35)));
+  CHECK(g_risk.reachable(Vec2f(15, 25)));
+  CHECK_FALSE(g_risk.reachable(Vec2f(15, 15)));  // inside the ring
+  CHECK_FALSE(g_risk.reachable(Vec2f(10.2f, 15)));  // the wall itself
+  CHECK_FALSE(g_risk.reachable(Vec2f(-1, 5)));    // outside the box
+  // From inside, the outside is unreachable.
+  REQUIRE(g_risk.computeReachable(Vec2f(15, 15)));
+  CHECK(g_risk.reachable(Vec2f(13, 17)));
+  CHECK_FALSE(g_risk.reachable(Vec2f(5, 5)));
+
+  // A 1 m gap in the south wall: narrower than the vehicle (1.6 m): still sealed.
+  fillRect(g_grid, Vec2f(10, 14.5f), Vec2f(10.5f, 15.5f), CellLabel::empty);
+  REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+  REQUIRE_FALSE(g_risk.reachableKnown());  // a refresh makes the last computation stale
+  REQUIRE(g_risk.computeReachable(Vec2f(5, 5)));
+  CHECK_FALSE(g_risk.reachable(Vec2f(15, 15)));
+  // A 3 m gap: open, and the planner's own validity agrees there is a way through.
+  fillRect(g_grid, Vec2f(10, 13.5f), Vec2f(10.5f, 16.5f), CellLabel::empty);
+  REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+  REQUIRE(g_risk.computeReachable(Vec2f(5, 5)));
+  CHECK(g_risk.reachable(Vec2f(15, 15)));
+  CHECK(g_risk.motionValid(Vec2f(7, 15), Vec2f(13, 15)));
+}
+
+TEST_CASE("PLAN-09 reachability from a vehicle too close to a wall starts at the nearest passable cell",
+          "[plan][risk][PLAN-09]") {
+  REQUIRE(makeBox(g_grid, Vec2f(0, 0), Vec2f(20, 20), 0.5f));
+  REQUIRE(g_risk.setParams(RiskParams{10.0f, 1.5f, 0.8f}) == RiskMapError::ok);
+  fillRect(g_grid, Vec2f(10, 0), Vec2f(10.5f, 20), CellLabel::occupied);  // a wall across the box
+  REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+  // 0.3 m from the wall (its estimate has drifted): its own cell is not passable.
+  REQUIRE_FALSE(g_risk.stateValid(Vec2f(9.7f, 5)));
+  REQUIRE(g_risk.computeReachable(Vec2f(9.7f, 5)));
+  CHECK(g_risk.reachable(Vec2f(5, 15)));          // its side of the wall
+  CHECK_FALSE(g_risk.reachable(Vec2f(15, 15)));   // the other side
+  // Boxed in with nothing passable near: unknown, nothing declared unreachable.
+  fillRect(g_grid, Vec2f(0, 0), Vec2f(20, 20), CellLabel::occupied);
+  REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+  REQUIRE_FALSE(g_risk.computeReachable(Vec2f(5, 5)));
+  CHECK_FALSE(g_risk.reachableKnown());
+  CHECK(g_risk.reachable(Vec2f(15, 15)));
+}
+
+TEST_CASE("PLAN-09 reachability at full capacity allocates nothing", "[plan][risk][PLAN-09][alloc]") {
+  REQUIRE(makeBox(g_grid, Vec2f(0, 0), Vec2f(200, 200), 0.5f));  // 400 x 400
+  fillRect(g_grid, Vec2f(50, 50), Vec2f(60, 120), CellLabel::occupied);
+  REQUIRE(g_risk.setParams(RiskParams{10.0f, 1.5f, 0.8f}) == RiskMapError::ok);
+  REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+  bool ok = false;
+  UVP_REQUIRE_NO_ALLOCATIONS({ ok = g_risk.computeReachable(Vec2f(1, 1)); });
+  REQUIRE(ok);
+  REQUIRE(g_risk.reachable(Vec2f(199, 199)));
+  REQUIRE_FALSE(g_risk.reachable(Vec2f(55, 80)));
+}

@@ -518,3 +518,42 @@ TEST_CASE("VIEW-V13 steady-state refresh, generate and select do not allocate",
   CHECK(gs == GenerateStatus::ok);
   CHECK(r.status == NbvStatus::chosen);
 }
+
+TEST_CASE("VIEW-V14 a range viewpoint whose normal position is invalid is placed off the normal",
+          "[view][viewpoints][VIEW-V14][VIEW-23]") {
+  paintStraightWall();
+  const ViewParams p;
+  REQUIRE(run(p) == GenerateStatus::ok);
+  REQUIRE(g_gen.stats().range_turned == 0);  // every range viewpoint stands on its normal
+  Viewpoint first{};
+  bool have = false;
+  for (const Viewpoint& v : g_set) {
+    if (v.kind == ViewpointKind::range && !have) {
+      first = v;
+      have = true;
+    }
+  }
+  REQUIRE(have);
+  // Unknown water where that viewpoint stood (and around it): its normal position is invalid.
+  const CellCoord c = g_grid.geometry().cellOf(first.position_ne);
+  paintRect(g_grid, c.north - 2, c.east - 2, c.north + 2, c.east + 2, CellLabel::unseen);
+  REQUIRE(run(p) == GenerateStatus::ok);
+  CHECK(g_gen.stats().range_turned >= 1);
+  bool rescued = false;
+  const Vec2f target_c = g_grid.geometry().centreOf(first.target);
+  for (const Viewpoint& v : g_set) {
+    if (v.kind != ViewpointKind::range || !(v.target == first.target)) continue;
+    rescued = true;
+    const Vec2f off = v.position_ne - target_c;
+    INFO("rescued at " << v.position_ne.x() << "," << v.position_ne.y());
+    CHECK(off.norm() == Approx(p.range_standoff_m).margin(kTol));
+    // Turned by 30, 60 or 90 degrees from the normal, on known water, clear, in sight.
+    const float turn_deg = radToDeg(std::acos(std::max(-1.0f, std::min(1.0f, off.normalized().dot(v.normal_ne)))));
+    CHECK((std::fabs(turn_deg - 30.0f) < 0.1f || std::fabs(turn_deg - 60.0f) < 0.1f ||
+           std::fabs(turn_deg - 90.0f) < 0.1f));
+    CHECK(g_grid.label(g_grid.geometry().cellOf(v.position_ne)) == CellLabel::empty);
+    CHECK(circleClearOfObstacles(g_grid, v.position_ne, p.vehicle_radius_m));
+    CHECK(lineOfSightClear(g_grid, v.position_ne, v.target));
+  }
+  CHECK(rescued);
+}
