@@ -118,7 +118,7 @@ struct ExplorerTuning {
   // arrives flying along the surface with the camera already square to it instead of turning
   // in place in front of it (0 = plan to the viewpoint itself). Used only when that leg is
   // free and the vehicle is farther away than the leg is long.
-  float camera_approach_leg_m = 3.0f;
+  float camera_approach_leg_m = 6.0f;
   float replan_target_shift_m = 1.0f;    // a kept viewpoint that crept farther is re-planned to
   float initial_scan_turn_rad = kTwoPi;  // turn in place at start so the sonar sees all round
   float camera_depth_tolerance_m = 0.5f; // camera footprints count only near mission depth
