@@ -152,6 +152,7 @@ void writeRunOutputs(const World& world, const Autonomy& autonomy, const RunResu
   if (autonomy.riskLayer(risk)) writeRiskFigure(world, risk, dir + "/risk.png");
   writeTrajectoryCsv(run, dir + "/trajectory.csv");
   writeCameraFramesCsv(run, dir + "/camera_frames.csv");
+  writeStepTimesCsv(run, dir + "/cycle_us.csv");
   (void)autonomy.writeBusLog(dir + "/bus.log");  // only autonomies that speak CAN have one
   {
     std::ofstream diag(dir + "/autonomy.json");

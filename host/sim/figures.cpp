@@ -490,6 +490,18 @@ void writeTrajectoryCsv(const RunResult& run, const std::string& path) {
   if (!f) throw std::runtime_error(path + ": write failed");
 }
 
+void writeStepTimesCsv(const RunResult& run, const std::string& path) {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error(path + ": cannot write");
+  f << "time_s,step_cpu_us\n";
+  char buf[64];
+  for (const auto& s : run.step_times) {
+    std::snprintf(buf, sizeof buf, "%.1f,%u\n", s.first, static_cast<unsigned>(s.second));
+    f << buf;
+  }
+  if (!f) throw std::runtime_error(path + ": write failed");
+}
+
 void writeCameraFramesCsv(const RunResult& run, const std::string& path) {
   std::ofstream f(path);
   if (!f) throw std::runtime_error(path + ": cannot write");

@@ -37,6 +37,8 @@ void writeMapFigure(const World& world, const MapFigureData& data, const std::st
 void writeRiskFigure(const World& world, const FloatLayer& layer, const std::string& path);
 // time, true pose, reported pose, one row per trajectory sample.
 void writeTrajectoryCsv(const RunResult& run, const std::string& path);
+// CPU time of every autonomy step against mission time (soak trends).
+void writeStepTimesCsv(const RunResult& run, const std::string& path);
 // Every camera frame with the ground-truth scorer's verdict (the views_within_5deg denominator).
 void writeCameraFramesCsv(const RunResult& run, const std::string& path);
 // Two histograms side by side (e.g. coverage and min clearance over a campaign).

@@ -12,6 +12,7 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <string>
 #include <vector>
@@ -42,7 +43,7 @@ class FirmwareAutonomy final : public Autonomy {
   std::string name() const override { return "firmware"; }
 
   // The frames of the whole mission, both directions, in bus order (for tests and replay).
-  const std::vector<hal::CanFrame>& busFrames() const { return bus_frames_; }
+  const std::deque<hal::CanFrame>& busFrames() const { return bus_frames_; }
 
  private:
   struct Impl;  // the firmware objects (several MB): kept off the caller's stack
@@ -52,7 +53,9 @@ class FirmwareAutonomy final : public Autonomy {
 
   std::unique_ptr<Impl> impl_;
   std::vector<std::uint32_t> cycle_us_;
-  std::vector<hal::CanFrame> bus_frames_;
+  // A deque, not a vector: a three-hour mission records millions of frames, and a vector's
+  // doubling copied them all inside one control step (a 157 ms step in the soak).
+  std::deque<hal::CanFrame> bus_frames_;
   std::int64_t heap_after_init_ = 0;
   replay::FirmwareStatus status_{};  // what the firmware's frames said (heartbeat, replies)
 };

@@ -1,8 +1,10 @@
 #include "host/sim/runner.hpp"
 
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 
 #include "firmware/support/heap_monitor.hpp"
 #include "host/sim/camera.hpp"
@@ -10,6 +12,12 @@
 #include "host/sim/vehicle.hpp"
 
 namespace uvp::sim {
+
+double threadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 double defaultMaxTime(const World& w) {
   const double area = w.area_size_ne.x() * w.area_size_ne.y();
@@ -108,11 +116,16 @@ RunResult MissionRunner::run(Autonomy& autonomy) {
       batch.servo.sector_commanded = sonar.commanded();
       const std::uint64_t a0 = heap::threadAllocations();
       const auto w0 = std::chrono::steady_clock::now();
+      const double cpu0 = threadCpuSeconds();
       autonomy.step(t, batch, cmd);
+      const double cpu1 = threadCpuSeconds();
       const auto w1 = std::chrono::steady_clock::now();
       step_allocs += heap::threadAllocations() - a0;
       step_wall_us.push_back(static_cast<std::uint32_t>(
           std::chrono::duration_cast<std::chrono::microseconds>(w1 - w0).count()));
+      // CPU time of this thread: the step's own work, not the machine's other load.
+      res.step_times.emplace_back(static_cast<double>(t) * 1e-6,
+                                  static_cast<std::uint32_t>(std::lround((cpu1 - cpu0) * 1e6)));
       batch.pings.clear();
       batch.nav_samples.clear();
       ++res.autonomy_steps;

@@ -13,6 +13,7 @@
 
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "host/sim/autonomy.hpp"
@@ -66,6 +67,9 @@ struct RunResult {
   std::string message;  // why it ended, one line (fault reason, start error, ...)
   std::vector<TrajectorySample> trajectory;
   std::vector<FrameSample> frames_log;  // every camera frame
+  // Every autonomy step: (mission time [s], the step's CPU time on the simulator thread [us]);
+  // the firmware's tick plus the in-process bus in firmware mode (cycle_us.csv, soak trends).
+  std::vector<std::pair<double, std::uint32_t>> step_times;
   std::vector<OutlineSample> outline;  // scored outline samples
   std::vector<bool> outline_seen;      // camera coverage per sample
   std::vector<double> coverage_by_structure;

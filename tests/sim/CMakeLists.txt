@@ -34,3 +34,12 @@ if(TARGET uvp-sim)
   endif()
   set_tests_properties(sim_mission_single_block PROPERTIES LABELS sim TIMEOUT 120)
 endif()
+
+# Soak (issue 8): three simulated hours on a world at the firmware's full grid capacity (400 x 400
+# cells, 36 structures), in-process. About a minute of wall time. Asserts zero allocations after
+# init, no error counter grown, step time bounded without an upward trend (check_run soak).
+if(TARGET uvp-sim)
+  add_test(NAME sim_soak_full_capacity_3h
+           COMMAND sh -c "rm -rf '${_out}/soak' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/soak-36.yaml' --quiet --seed 1 --max-time 10800 --out '${_out}/soak' ; '$<TARGET_FILE:check_run>' soak '${_out}/soak' --min-hours 3 --max-step-ms 100")
+  set_tests_properties(sim_soak_full_capacity_3h PROPERTIES LABELS "sim;soak" TIMEOUT 600)
+endif()

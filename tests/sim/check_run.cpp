@@ -4,8 +4,10 @@
 //   check_run metrics METRICS.json [--end-reason R] [--max-collisions N] [--min-coverage X]
 //   check_run same-labels A.labels.pgm B.labels.pgm
 //   check_run replay-identical REPLAY.json   (every recorded firmware frame was reproduced)
+//   check_run soak DIR --min-hours H --max-step-ms M   (a long run: issue 8's soak criteria)
 //
 // Prints one PASS/FAIL line per check; exit 0 when all pass, 1 when one fails, 2 for bad input.
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -49,6 +51,96 @@ bool readPgm(const std::string& path, int& w, int& h, std::vector<unsigned char>
   px.resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
   f.read(reinterpret_cast<char*>(px.data()), static_cast<std::streamsize>(px.size()));
   return static_cast<std::size_t>(f.gcount()) == px.size();
+}
+
+}  // namespace
+
+namespace {
+
+bool readJson(const std::string& path, nlohmann::json& j) {
+  std::ifstream f(path);
+  try {
+    f >> j;
+  } catch (const std::exception& e) {
+    std::cerr << "check_run: " << path << ": " << e.what() << "\n";
+    return false;
+  }
+  return true;
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
+}
+
+// Soak (issue 8): a run of at least `min_hours` of mission time, zero heap allocations after
+// init, no collision, every error counter of the executive still zero at the end (so it never
+// grew; the counters that are expected to grow -- ticks, frames, beams, planner refusals of a
+// goal that became invalid -- are printed, not checked), and bounded work per step with no upward
+// trend: every step's CPU time (cycle_us.csv; CPU, not wall time, so a shared machine's load
+// does not count) under `max_step_ms` and the last hour's p99 at most twice the first hour's
+// plus 1 ms.
+int soak(const std::string& dir, double min_hours, double max_step_ms) {
+  nlohmann::json m, a;
+  if (!readJson(dir + "/metrics.json", m) || !readJson(dir + "/autonomy.json", a)) return 2;
+  const double hours = m.value("mission_time_s", 0.0) / 3600.0;
+  check(hours >= min_hours, "mission time " + std::to_string(hours) + " h >= " + std::to_string(min_hours) + " h");
+  check(m.value("heap_allocs_after_init", -1LL) == 0, "zero heap allocations after init");
+  check(m.value("collisions", -1) == 0, "no collision");
+  const std::string end = m.value("end_reason", std::string("?"));
+  check(end == "complete" || end == "timeout", "ended by itself or at the time limit (" + end + ")");
+  const nlohmann::json& ex = a["exec"];
+  for (const char* k : {"rx_bad_crc", "rx_stale", "rx_counter_jumps", "beams_overwritten", "beams_no_pose",
+                        "beams_bad_bearing", "setpoints_rejected", "nav_timeouts", "sonar_timeouts",
+                        "servo_faults", "safe_stop_ticks", "cmd_refused"}) {
+    check(ex.contains(k) && ex[k].get<long long>() == 0, std::string("exec.") + k + " still 0");
+  }
+  check(a["mapper"].value("beams_trace_refused", -1LL) == 0, "mapper.beams_trace_refused still 0");
+  check(a["viewpoints"].value("dropped_capacity", -1LL) == 0, "no viewpoint dropped for capacity");
+  std::printf("growing as expected: ticks %lld, rx_frames %lld, beams_integrated %lld, view_cycles %lld, "
+              "paths_flown %lld, planner_errors %lld (%s)\n",
+              ex.value("ticks", 0LL), ex.value("rx_frames", 0LL), ex.value("beams_integrated", 0LL),
+              a["explorer"].value("view_cycles", 0LL), a["explorer"].value("paths_flown", 0LL),
+              a["explorer"].value("planner_errors", 0LL),
+              a["explorer"].value("last_planner_error", std::string()).c_str());
+  // Step times per hour of mission time.
+  std::ifstream f(dir + "/cycle_us.csv");
+  std::string line;
+  if (!f || !std::getline(f, line)) {
+    std::cerr << "check_run: " << dir << "/cycle_us.csv: unreadable\n";
+    return 2;
+  }
+  std::vector<std::vector<double>> by_hour;
+  while (std::getline(f, line)) {
+    const std::size_t comma = line.find(',');
+    if (comma == std::string::npos) continue;
+    const double t = std::stod(line.substr(0, comma));
+    const double us = std::stod(line.substr(comma + 1));
+    const std::size_t h = static_cast<std::size_t>(t / 3600.0);
+    if (h >= by_hour.size()) by_hour.resize(h + 1);
+    by_hour[h].push_back(us);
+  }
+  check(!by_hour.empty() && !by_hour.front().empty(), "step times recorded");
+  if (by_hour.empty() || by_hour.front().empty()) return 1;
+  double worst_ms = 0.0;
+  for (std::size_t h = 0; h < by_hour.size(); ++h) {
+    const double p99 = percentile(by_hour[h], 0.99) * 1e-3;
+    const double mx = percentile(by_hour[h], 1.0) * 1e-3;
+    worst_ms = std::max(worst_ms, mx);
+    std::printf("hour %zu: %zu steps, step p50 %.3f ms, p99 %.2f ms, max %.2f ms\n", h, by_hour[h].size(),
+                percentile(by_hour[h], 0.5) * 1e-3, p99, mx);
+  }
+  // The last full hour (a partial last hour holds only the final few steps).
+  const std::size_t last = by_hour.back().size() * 2 < by_hour.front().size() && by_hour.size() > 1
+                               ? by_hour.size() - 2 : by_hour.size() - 1;
+  const double p99_first = percentile(by_hour.front(), 0.99) * 1e-3;
+  const double p99_last = percentile(by_hour[last], 0.99) * 1e-3;
+  check(worst_ms < max_step_ms, "every step under " + std::to_string(max_step_ms) + " ms (worst " +
+                                    std::to_string(worst_ms) + " ms)");
+  check(p99_last <= 2.0 * p99_first + 1.0, "no upward trend: last hour p99 " + std::to_string(p99_last) +
+                                               " ms <= 2 x first hour p99 " + std::to_string(p99_first) + " ms + 1 ms");
+  return g_fail == 0 ? 0 : 1;
 }
 
 }  // namespace
@@ -125,9 +217,12 @@ int main(int argc, char** argv) {
       check(differ == 0, "every cell label equal: " + std::to_string(differ) + " of " + std::to_string(pa.size()) +
                              " cells differ" + where);
     }
+  } else if (a.size() == 6 && a[0] == "soak" && a[2] == "--min-hours" && a[4] == "--max-step-ms") {
+    return soak(a[1], std::stod(a[3]), std::stod(a[5]));
   } else {
     std::cerr << "usage: check_run metrics FILE [--end-reason R] [--max-collisions N] [--min-coverage X]\n"
-                 "       check_run same-labels A.pgm B.pgm\n";
+                 "       check_run same-labels A.pgm B.pgm\n"
+                 "       check_run soak DIR --min-hours H --max-step-ms M\n";
     return 2;
   }
   return g_fail == 0 ? 0 : 1;
