@@ -136,12 +136,14 @@ RiskMapError RiskMap::setParams(const RiskParams& p) {
     return RiskMapError::bad_params;
   }
   params_ = p;
+  inv_influence_ = 1.0f / p.influence_m;
   return RiskMapError::ok;
 }
 
 RiskMapError RiskMap::refresh(const Grid& grid) {
   if (!grid.configured()) return RiskMapError::grid_not_configured;
   geometry_ = grid.geometry();
+  inv_res_ = 1.0f / geometry_.resolution_m;
   const std::int32_t rows = geometry_.cells_north;
   const std::int32_t cols = geometry_.cells_east;
   const std::int32_t n = geometry_.cellCount();
@@ -258,14 +260,17 @@ bool RiskMap::reachable(const Vec2f& p_ne) const {
   return geometry_.inBounds(c) && reached_[static_cast<std::size_t>(geometry_.indexOf(c))] != 0u;
 }
 
-float RiskMap::interpolatedCentreDistM(const Vec2f& p) const {
-  const float res = geometry_.resolution_m;
-  const float u = (p.x() - geometry_.origin_ne.x()) / res - 0.5f;
-  const float w = (p.y() - geometry_.origin_ne.y()) / res - 0.5f;
+__attribute__((always_inline)) inline float RiskMap::interpolatedCentreDistM(const Vec2f& p) const {
+  // Multiplications by the stored inverse and floor by truncation: this is the inner loop of
+  // every cost integral. (int)(u + 1) - 1 is floor(u) for u >= -1, and below that both clamp to
+  // row 0; callers pass finite points only (clearanceM checks, segment samples are finite).
+  const float u = (p.x() - geometry_.origin_ne.x()) * inv_res_ - 0.5f;
+  const float w = (p.y() - geometry_.origin_ne.y()) * inv_res_ - 0.5f;
   const std::int32_t rows = geometry_.cells_north;
   const std::int32_t cols = geometry_.cells_east;
-  const std::int32_t i0 = clampI(static_cast<std::int32_t>(std::floor(u)), 0, rows - 1);
-  const std::int32_t j0 = clampI(static_cast<std::int32_t>(std::floor(w)), 0, cols - 1);
+  const float u_lim = static_cast<float>(rows), w_lim = static_cast<float>(cols);
+  const std::int32_t i0 = clampI(static_cast<std::int32_t>(clampF(u, -1.0f, u_lim) + 1.0f) - 1, 0, rows - 1);
+  const std::int32_t j0 = clampI(static_cast<std::int32_t>(clampF(w, -1.0f, w_lim) + 1.0f) - 1, 0, cols - 1);
   const std::int32_t i1 = i0 + 1 < rows ? i0 + 1 : i0;
   const std::int32_t j1 = j0 + 1 < cols ? j0 + 1 : j0;
   const float fu = clampF(u - static_cast<float>(i0), 0.0f, 1.0f);
@@ -289,7 +294,7 @@ float RiskMap::riskFromClearance(float clearance_m) const {
   const float gap = clearance_m - params_.vehicle_radius_m;
   if (gap <= 0.0f) return 1.0f;
   if (gap >= params_.influence_m) return 0.0f;
-  const float x = 1.0f - gap / params_.influence_m;
+  const float x = 1.0f - gap * inv_influence_;
   return x * x;
 }
 
@@ -439,6 +444,7 @@ void RiskMap::beginSegment(SegmentIntegral& s, const Vec2f& a_ne, const Vec2f& b
   s.i = 0;
   s.last_clearance_m = clearance_a_m;
   s.end_clearance_m = clearance_b_m;
+  s.inside = ready_ && geometry_.contains(a_ne) && geometry_.contains(b_ne);
   if (!(s.length_m > 0.0f)) {
     s.n = 0;
     s.inv_n = 1.0f;
@@ -456,6 +462,20 @@ void RiskMap::beginSegment(SegmentIntegral& s, const Vec2f& a_ne, const Vec2f& b
 
 bool RiskMap::advanceSegment(SegmentIntegral& s, std::int32_t max_samples) const {
   const std::int32_t stop = (s.n - s.i) < max_samples ? s.n : s.i + max_samples;
+  if (s.inside) {
+    // Both ends in the (convex) box: every sample is, up to float rounding at the edge, which
+    // the interpolation clamps. No per-sample box test.
+    const float half_cell = 0.5f * geometry_.resolution_m;
+    for (; s.i < stop; ++s.i) {
+      const float t = (static_cast<float>(s.i) + 0.5f) * s.inv_n;
+      const Vec2f q = s.a_ne + t * s.ab_ne;
+      const float d = interpolatedCentreDistM(q) - half_cell;
+      const float c = d > 0.0f ? d : 0.0f;
+      s.last_clearance_m = c;
+      s.risk_sum += riskFromClearance(c);
+    }
+    return s.done();
+  }
   for (; s.i < stop; ++s.i) {
     const float t = (static_cast<float>(s.i) + 0.5f) * s.inv_n;
     const Vec2f q = s.a_ne + t * s.ab_ne;
@@ -508,8 +528,9 @@ float RiskMap::segmentCoarseLowerBound(const Vec2f& a_ne, const Vec2f& b_ne, flo
     const Vec2f q = s.a_ne + t * s.ab_ne;
     float cm = kFarM;  // outside the box (rounding only): no information, true risk 1
     float rm = 1.0f;
-    if (geometry_.contains(q)) {
-      cm = clearanceM(q);
+    if (s.inside || geometry_.contains(q)) {
+      const float d = interpolatedCentreDistM(q) - 0.5f * geometry_.resolution_m;
+      cm = d > 0.0f ? d : 0.0f;
       rm = riskFromClearance(cm);
     }
     bound_sum += rm;

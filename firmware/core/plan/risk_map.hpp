@@ -49,6 +49,7 @@ struct SegmentIntegral {
   float end_clearance_m = 0.0f;  // clearance at b (given by the caller)
   std::int32_t n = 0;            // samples in all
   std::int32_t i = 0;            // samples done
+  bool inside = false;           // both ends inside the box: no per-sample box test
   bool done() const { return i >= n; }
 };
 
@@ -166,7 +167,9 @@ class RiskMap {
   bool capsuleHitsObstacle(const Vec2f& a_ne, const Vec2f& b_ne, float radius_m) const;
 
   RiskParams params_{};
+  float inv_influence_ = 1.0f / RiskParams{}.influence_m;
   GridGeometry geometry_{};
+  float inv_res_ = 1.0f;  // 1 / resolution of the last refresh
   bool ready_ = false;
   bool have_grid_revision_ = false;
   std::uint32_t grid_revision_ = 0;

@@ -118,12 +118,15 @@ TEST_CASE("PLAN-13 re-planning on an unchanged map never returns a costlier path
   REQUIRE(g_rrt.hasSolution());
   float previous = g_rrt.bestCost();
   bool improved_once = false;
+  // The re-seeded path's cost is re-summed segment by segment, so the same path may differ from
+  // the stored cost in the last float bit: "not costlier" allows that rounding, nothing more.
+  auto notCostlier = [](float now, float before) { return now <= before * (1.0f + 1.0e-6f); };
   for (std::uint32_t seed = 100; seed < 112; ++seed) {
     REQUIRE(g_rrt.start(g_risk, kStart, kGoal, seed) == RrtStatus::ok);
     REQUIRE(g_rrt.hasSolution());                  // seeded with the last best path at once
-    REQUIRE(g_rrt.bestCost() <= previous);
+    REQUIRE(notCostlier(g_rrt.bestCost(), previous));
     (void)g_rrt.iterate(g_risk, 400);
-    REQUIRE(g_rrt.bestCost() <= previous);
+    REQUIRE(notCostlier(g_rrt.bestCost(), previous));
     requireValidPath(g_risk, g_rrt.bestPath(), kStart, kGoal);
     improved_once = improved_once || g_rrt.bestCost() < previous;
     previous = g_rrt.bestCost();
