@@ -2,6 +2,7 @@
 // tests/vcan/mission (host test tool).
 //
 //   check_run metrics METRICS.json [--end-reason R] [--max-collisions N] [--min-coverage X]
+//                                  [--all-structures]
 //   check_run same-labels A.labels.pgm B.labels.pgm
 //   check_run replay-identical REPLAY.json   (every recorded firmware frame was reproduced)
 //   check_run soak DIR --min-hours H --max-step-ms M   (a long run: issue 8's soak criteria)
@@ -163,8 +164,19 @@ int main(int argc, char** argv) {
     std::printf("metrics: end_reason %s, coverage %.4f, collisions %d, views_within_5deg %.3f, mission_time_s %.1f\n",
                 j.value("end_reason", std::string("?")).c_str(), j.value("coverage", -1.0),
                 j.value("collisions", -1), j.value("views_within_5deg", -1.0), j.value("mission_time_s", -1.0));
-    for (std::size_t i = 2; i + 1 < a.size(); i += 2) {
+    for (std::size_t i = 2; i < a.size(); i += 2) {
       const std::string& k = a[i];
+      if (k == "--all-structures") {
+        const int total = j.value("structures_total", -1), done = j.value("structures_completed", -2);
+        check(total > 0 && done == total,
+              "every structure covered: " + std::to_string(done) + " of " + std::to_string(total));
+        --i;  // a flag without a value
+        continue;
+      }
+      if (i + 1 >= a.size()) {
+        std::cerr << "check_run: " << k << " needs a value\n";
+        return 2;
+      }
       const std::string& v = a[i + 1];
       if (k == "--end-reason") {
         check(j.value("end_reason", std::string()) == v, "end_reason is " + v);
@@ -220,7 +232,7 @@ int main(int argc, char** argv) {
   } else if (a.size() == 6 && a[0] == "soak" && a[2] == "--min-hours" && a[4] == "--max-step-ms") {
     return soak(a[1], std::stod(a[3]), std::stod(a[5]));
   } else {
-    std::cerr << "usage: check_run metrics FILE [--end-reason R] [--max-collisions N] [--min-coverage X]\n"
+    std::cerr << "usage: check_run metrics FILE [--end-reason R] [--max-collisions N] [--min-coverage X] [--all-structures]\n"
                  "       check_run same-labels A.pgm B.pgm\n"
                  "       check_run soak DIR --min-hours H --max-step-ms M\n";
     return 2;
