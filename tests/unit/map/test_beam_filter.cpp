@@ -1,6 +1,7 @@
 // MAP-02 (rejection by reason, counted) and MAP-03 (projection to the mission plane).
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -150,4 +151,33 @@ TEST_CASE("MAP-03 pitch and roll shorten the horizontal projection", "[map][filt
   REQUIRE(f.apply(side, out) == BeamVerdict::accepted);
   CHECK(out.hit_ne.y() == Approx(10.0f * std::cos(a)));
   CHECK(out.hit_ne.x() == Approx(0.0f).margin(1e-5));
+}
+
+TEST_CASE("MAP-03 the projection equals a double-precision rotation over the whole attitude range",
+          "[map][filter][MAP-03]") {
+  // Limits near 90 degrees, so the attitude series is exercised where it is least accurate.
+  BeamFilterParams params;
+  params.max_roll_rad = degToRad(89.0f);
+  params.max_pitch_rad = degToRad(89.0f);
+  BeamFilter f;
+  REQUIRE(f.configure(SonarParams{}, params, uvp::test::kMissionDepth) == BeamFilterConfigError::ok);
+  double worst = 0.0;
+  for (int i = 0; i < 20000; ++i) {
+    Beam b = levelBeam(1.0f, -2.0f, degToRad(-60.0f + 0.006f * static_cast<float>(i)), true, 10.0f);
+    b.pose.yaw_rad = degToRad(-180.0f + 0.018f * static_cast<float>(i));
+    b.pose.roll_rad = degToRad(-89.0f + 0.0089f * static_cast<float>(i));
+    b.pose.pitch_rad = degToRad(89.0f - 0.0089f * static_cast<float>((i * 7) % 20000));
+    ProjectedBeam out;
+    REQUIRE(f.apply(b, out) == BeamVerdict::accepted);
+    // NED = Rz(yaw) Ry(pitch) Rx(roll) (cos h, sin h, 0), horizontal part, in double.
+    const double h = b.head_bearing_rad, r = b.pose.roll_rad, p = b.pose.pitch_rad, y = b.pose.yaw_rad;
+    const double vx = std::cos(h), vy = std::sin(h) * std::cos(r), vz = std::sin(h) * std::sin(r);
+    const double wx = vx * std::cos(p) + vz * std::sin(p), wy = vy;
+    const double dn = wx * std::cos(y) - wy * std::sin(y), de = wx * std::sin(y) + wy * std::cos(y);
+    const double en = std::fabs(out.hit_ne.x() - (1.0 + 10.0 * dn));
+    const double ee = std::fabs(out.hit_ne.y() - (-2.0 + 10.0 * de));
+    worst = std::max(worst, std::max(en, ee));
+  }
+  INFO("worst hit-point error " << worst << " m at 10 m range");
+  REQUIRE(worst < 1e-5);  // float rounding of a 10 m vector; the series adds at most 2e-6 m
 }
