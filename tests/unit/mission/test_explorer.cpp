@@ -78,6 +78,27 @@ struct Kinematic {
   }
 };
 
+// The block scene's sonar: three beams per 100 ms tick, the head sweeping +-60 degrees in 1.8
+// degree steps. `miss_every` > 0: every miss_every-th beam is a missed detection.
+struct SweepingSonar {
+  float head = -degToRad(60.0f);
+  float head_dir = 1.0f;
+  int count = 0;
+  void feed(Explorer& explorer, const NavState& nav, const Block& block, TimeUs now, int miss_every = 0) {
+    for (int b = 0; b < 3; ++b) {
+      Beam beam = idealBeam(nav, head, block, now);
+      if (miss_every > 0 && count % miss_every == 0) {
+        beam.detected = false;
+        beam.range_m = 0.0f;
+      }
+      ++count;
+      explorer.addBeam(beam);
+      head += head_dir * degToRad(1.8f);
+      if (std::fabs(head) > degToRad(60.0f)) head_dir = -head_dir;
+    }
+  }
+};
+
 }  // namespace
 
 TEST_CASE("MIS-01 a bad mission spec is refused with a reason", "[mission]") {
@@ -112,8 +133,7 @@ TEST_CASE("MIS-02 MIS-03 block scene: scan, choose a viewpoint, fly to it, bound
   v.nav.depth_m = 1.5f;
   const Block block{6.0f, 8.0f, -8.0f, 8.0f};
   const TimeUs tick_us = 100000;
-  float head = -degToRad(60.0f);
-  float head_dir = 1.0f;
+  SweepingSonar sonar;
   bool saw_target = false;
   bool moved = false;
   ExplorerOutput out;
@@ -123,11 +143,7 @@ TEST_CASE("MIS-02 MIS-03 block scene: scan, choose a viewpoint, fly to it, bound
     const TimeUs now = k * tick_us;
     v.nav.time_us = now;
     const test::AllocationGuard guard;
-    for (int b = 0; b < 3; ++b) {  // ~30 beams/s
-      g_explorer.addBeam(idealBeam(v.nav, head, block, now));
-      head += head_dir * degToRad(1.8f);
-      if (std::fabs(head) > degToRad(60.0f)) head_dir = -head_dir;
-    }
+    sonar.feed(g_explorer, v.nav, block, now);  // ~30 beams/s
     g_explorer.step(now, v.nav, 100, out);
     if (k > 50) allocations += guard.allocations();  // steady state
     REQUIRE(out.surge_mps >= 0.0f);
@@ -208,17 +224,12 @@ TEST_CASE("MIS-08 a starved planner only plans slower: the viewpoint is not give
   v.nav.north_m = -5.0f;
   v.nav.depth_m = 1.5f;
   const Block block{6.0f, 8.0f, -8.0f, 8.0f};
-  float head = -degToRad(60.0f);
-  float head_dir = 1.0f;
+  SweepingSonar sonar;
   ExplorerOutput out;
   for (int k = 0; k < 2000 && g_explorer.counters().paths_flown == 0; ++k) {
     const TimeUs now = k * 100000;
     v.nav.time_us = now;
-    for (int b = 0; b < 3; ++b) {
-      g_explorer.addBeam(idealBeam(v.nav, head, block, now));
-      head += head_dir * degToRad(1.8f);
-      if (std::fabs(head) > degToRad(60.0f)) head_dir = -head_dir;
-    }
+    sonar.feed(g_explorer, v.nav, block, now);
     g_explorer.step(now, v.nav, 1, out);
     v.apply(out, 0.1f);
   }
@@ -240,24 +251,14 @@ TEST_CASE("MIS-10 MIS-11 camera viewpoints are approached along their heading; n
   v.nav.north_m = -5.0f;
   v.nav.depth_m = 1.5f;
   const Block block{6.0f, 8.0f, -8.0f, 8.0f};
-  float head = -degToRad(60.0f);
-  float head_dir = 1.0f;
+  SweepingSonar sonar;
   ExplorerOutput out;
   int legs_checked = 0, unreachable_kept = 0;
   std::uint64_t flown_before = 0;
   for (int k = 0; k < 3000; ++k) {
     const TimeUs now = k * 100000;
     v.nav.time_us = now;
-    for (int b = 0; b < 3; ++b) {
-      Beam beam = idealBeam(v.nav, head, block, now);
-      if ((k * 3 + b) % 4 == 0) {
-        beam.detected = false;  // a missed detection: the beam "sees" through the block
-        beam.range_m = 0.0f;
-      }
-      g_explorer.addBeam(beam);
-      head += head_dir * degToRad(1.8f);
-      if (std::fabs(head) > degToRad(60.0f)) head_dir = -head_dir;
-    }
+    sonar.feed(g_explorer, v.nav, block, now, 4);  // a missed detection "sees" through the block
     g_explorer.step(now, v.nav, 100, out);
     v.apply(out, 0.1f);
     // MIS-11: every viewpoint offered to the next-best-view choice is reachable on the map.
