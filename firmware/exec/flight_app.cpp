@@ -119,8 +119,8 @@ void FlightApp::route(const Inbound& in, TimeUs rx_time_us) {
     case InKind::beam: {
       ++counters_.beams_received;
       has_beam_ = true;  // any beam proves the sonar alive, even one we cannot use
-      last_beam_rx_us_ = rx_time_us;
       if (!mission_configured_) {
+        last_beam_rx_us_ = rx_time_us;  // idle: liveness is all the watchdog asks
         ++counters_.beams_idle;
         break;
       }
@@ -136,6 +136,10 @@ void FlightApp::route(const Inbound& in, TimeUs rx_time_us) {
         ++counters_.beams_no_pose;
         break;
       }
+      // Only a beam the map can use feeds the sonar watchdog (EXE-35): beams that cannot be
+      // posed (navigation stamped far from the sonar's time) or whose bearing contradicts the
+      // head mean the map has stopped growing, and the vehicle must not drive on blind.
+      last_beam_rx_us_ = rx_time_us;
       b.ping_time_us = in.beam.ping_time_us;
       b.head_bearing_rad = in.beam.head_bearing_rad;
       b.detected = in.beam.detected;

@@ -40,7 +40,7 @@ namespace uvp::exec {
 // fw_fault values; bits 9.. are the executive's own (documented in sdd.md).
 enum FaultBits : std::uint32_t {
   kFaultNavTimeout = 1u << 0,     // no navigation within nav_timeout_ms
-  kFaultSonarTimeout = 1u << 1,   // no sonar beam within sonar_timeout_ms
+  kFaultSonarTimeout = 1u << 1,   // no usable sonar beam (posed, bearing consistent) within sonar_timeout_ms
   kFaultServo = 1u << 2,          // servo stalled or reporting a fault
   kFaultServoTimeout = 1u << 3,   // servo status silent
   kFaultBusDown = 1u << 4,        // CAN interface down / bus-off

@@ -455,3 +455,37 @@ TEST_CASE("EXE-19 navigation whose clock jumps back restarts the history instead
   REQUIRE(r->app.state() == MissionState::exploring);
   REQUIRE((r->app.faultBits() & kFaultNavTimeout) == 0);
 }
+
+TEST_CASE("EXE-35 beams that cannot be posed stop the vehicle after the sonar timeout, and it resumes",
+          "[app][EXE-35]") {
+  auto r = std::make_unique<Rig>();
+  r->startMission();
+  r->ticks(60);  // past 6 s of clock, so that a stamp 5 s behind is still a valid time
+  REQUIRE((r->app.faultBits() & kSafetyFaults) == 0);
+  // Navigation keeps flowing but stamped 5 s behind the sonar's pings (advancing, so it is
+  // accepted as navigation): no beam finds a pose, the map stops growing.
+  r->peer.nav_silent = true;
+  const std::uint64_t no_pose0 = r->app.counters().beams_no_pose;
+  const int timeout_ticks = FwConfig{}.sonar_timeout_ms / static_cast<int>(kPeriod / 1000);
+  bool stopped = false;
+  int stopped_after = 0;
+  for (int i = 0; i < timeout_ticks + 5 && !stopped; ++i) {
+    NavState n = r->peer.vehicle;
+    n.time_us = r->clock.nowUs() + kPeriod - 5000000;
+    (void)r->peer.sendNav(n);
+    r->tick();
+    stopped = (r->app.faultBits() & kFaultSonarTimeout) != 0;
+    stopped_after = i + 1;
+  }
+  INFO("stopped after " << stopped_after << " ticks; timeout " << timeout_ticks << " ticks; nav accepted " << r->app.counters().nav_accepted << " refused " << r->app.counters().nav_refused << " resyncs " << r->app.counters().nav_resyncs);
+  REQUIRE(r->app.counters().beams_no_pose > no_pose0);
+  REQUIRE(stopped);
+  REQUIRE(stopped_after >= timeout_ticks - 1);  // not before the timeout
+  REQUIRE(r->app.state() == MissionState::fault);
+  REQUIRE((r->app.faultBits() & kFaultNavTimeout) == 0);  // the navigation itself is alive
+  // Correctly stamped navigation again: beams are posed, the vehicle explores by itself.
+  r->peer.nav_silent = false;
+  r->ticks(3);
+  REQUIRE((r->app.faultBits() & kFaultSonarTimeout) == 0);
+  REQUIRE(r->app.state() == MissionState::exploring);
+}
