@@ -53,6 +53,7 @@ AppError FlightApp::init(const FwConfig& config, TimeUs now_us) {
   nav_invalid_ = false;
   overrun_in_period_ = false;
   beams_overwritten_at_last_hb_ = 0;
+  rx_overflow_at_last_hb_ = bus_.counters().rx_overflow;
   beams_rejected_at_last_hb_ = 0;
   next_heartbeat_us_ = now_us;  // first heartbeat on the first tick: "from power-up"
   last_hb_state_ = MissionState::idle;
@@ -275,7 +276,13 @@ void FlightApp::supervise(TimeUs now_us) {
   }
   if (overrun_in_period_) bits |= kFaultOverrun;
   if (heap::allocationsSinceInit() > 0) bits |= kFaultHeapAfterInit;
-  if (counters_.beams_overwritten != beams_overwritten_at_last_hb_) bits |= kFaultCapacity;
+  // Capacity: beams overwritten in our queue, or frames the kernel dropped before we read them
+  // (its socket buffer overflowed: a burst larger than one tick's reading). Either way data was
+  // lost, and the heartbeat says so (the HAL counts the kernel's drops in rx_overflow).
+  if (counters_.beams_overwritten != beams_overwritten_at_last_hb_ ||
+      bus_.counters().rx_overflow != rx_overflow_at_last_hb_) {
+    bits |= kFaultCapacity;
+  }
   if (counters_.beams_no_pose + counters_.beams_bad_bearing != beams_rejected_at_last_hb_) {
     bits |= kFaultBeamsRejected;
   }
@@ -407,6 +414,7 @@ void FlightApp::publish(TimeUs now_us) {
     last_hb_faults_ = hb.fault_bits;
     overrun_in_period_ = false;
     beams_overwritten_at_last_hb_ = counters_.beams_overwritten;
+    rx_overflow_at_last_hb_ = bus_.counters().rx_overflow;
     beams_rejected_at_last_hb_ = counters_.beams_no_pose + counters_.beams_bad_bearing;
     const TimeUs period = msToUs(config_.heartbeat_period_ms);
     if (now_us >= next_heartbeat_us_) next_heartbeat_us_ += period;  // an event keeps the phase

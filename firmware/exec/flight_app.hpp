@@ -45,7 +45,7 @@ enum FaultBits : std::uint32_t {
   kFaultServoTimeout = 1u << 3,   // servo status silent
   kFaultBusDown = 1u << 4,        // CAN interface down / bus-off
   kFaultOverrun = 1u << 5,        // informational: a tick overran in the last heartbeat period
-  kFaultCapacity = 1u << 6,       // informational: beams overwritten in the last period
+  kFaultCapacity = 1u << 6,       // informational: beams overwritten, or frames dropped by the kernel, in the last period
   kFaultConfigInvalid = 1u << 7,  // (reserved: uvp-fw never starts with a bad config)
   kFaultNavInvalid = 1u << 8,     // the navigation system flags its solution invalid
   kFaultServoFallback = 1u << 9,  // informational: forward sonar sector in force
@@ -170,6 +170,7 @@ class FlightApp {
   bool nav_invalid_ = false;
   bool overrun_in_period_ = false;
   std::uint32_t beams_overwritten_at_last_hb_ = 0;
+  std::uint32_t rx_overflow_at_last_hb_ = 0;  // bus_.counters().rx_overflow at the last heartbeat
   std::uint32_t beams_rejected_at_last_hb_ = 0;
   TimeUs next_heartbeat_us_ = 0;
   MissionState last_hb_state_ = MissionState::idle;

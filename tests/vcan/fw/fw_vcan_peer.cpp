@@ -813,7 +813,8 @@ void scenarioBeamBurst(Session& s, const std::string& iface) {
   // 1. 4 x kBeamRingCapacity beams in one tick: one sendmmsg() right after a peer step (UML
   //    syscalls take ~0.3 ms each, one send() per frame would spread them over several ticks).
   //    The firmware socket's kernel receive buffer holds only part of them: the rest is dropped
-  //    by the kernel (SO_RXQ_OVFL, the HAL's rx_overflow counter, which no frame carries).
+  //    by the kernel (SO_RXQ_OVFL, the HAL's rx_overflow counter), and the heartbeat's capacity
+  //    bit says that data was lost.
   if (!nextHeartbeat(s)) check(false, "heartbeat before the burst");
   proto::HeartbeatMsg hb0 = s.peer.inbox().last_heartbeat;
   std::uint32_t tx0 = peerFramesSent(s);
@@ -838,10 +839,13 @@ void scenarioBeamBurst(Session& s, const std::string& iface) {
   std::uint32_t read = hb1.rx_frames - hb0.rx_frames;
   std::printf(
       "INFO one-tick burst: peer sent %u frames (%zu beams in the burst), uvp-fw read "
-      "%u: ~%d lost in the kernel receive buffer, not visible in any frame; capacity bit "
-      "%s; rx_rejected +%u\n",
+      "%u: ~%d lost in the kernel receive buffer; capacity bit %s; rx_rejected +%u\n",
       offered, kBurst, read, static_cast<int>(offered) - static_cast<int>(read),
       cap ? "seen" : "not seen", hb1.rx_rejected - hb0.rx_rejected);
+  if (read < offered) {
+    check(cap, "one-tick burst: frames lost in the kernel (" + std::to_string(offered - read) +
+                   ") are reported by the capacity bit");
+  }
   check(read >= offered - kBurst + kRing / 2,
         "one-tick burst: uvp-fw read the other traffic and at least half a ring of the burst (" +
             std::to_string(read) + " frames)");
