@@ -210,6 +210,7 @@ std::string FirmwareAutonomy::diagnosticsJson() const {
                        {"camera_candidates", g.camera_candidates},
                        {"skipped_no_structure", g.skipped_no_structure},
                        {"range_turned", g.range_turned},
+                       {"flipped", g.flipped},
                        {"merged", g.merged},
                        {"camera_fallback_candidates", g.camera_fallback_candidates},
                        {"camera_fallback_kept", g.camera_fallback_kept},

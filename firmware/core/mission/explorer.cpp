@@ -73,14 +73,14 @@ ExplorerError Explorer::configure(const MissionSpec& spec, GridConfigError& grid
   mapper.mission_depth_m = spec.depth_m;
   ViewParams view = tuning_.view;
   view.camera_side = spec.camera.side;
-  view.vehicle_radius_m = spec.vehicle.radius_m;
+  view.vehicle_radius_m = spec.vehicle.radius_m + tuning_.safety_margin_m;
   view.camera_min_range_m = spec.camera.min_range_m;
   view.camera_max_range_m = spec.camera.max_range_m;
   view.camera_standoff_m = std::min(std::max(view.camera_standoff_m, spec.camera.min_range_m),
                                     spec.camera.max_range_m);
   if (validate(view) != ViewParamsError::ok) return ExplorerError::bad_camera;
   RiskParams risk = tuning_.risk;
-  risk.vehicle_radius_m = spec.vehicle.radius_m;
+  risk.vehicle_radius_m = spec.vehicle.radius_m + tuning_.safety_margin_m;
   LosParams los = tuning_.los;
   los.max_speed_mps = std::min(los.max_speed_mps, spec.vehicle.max_speed_mps);
   los.min_speed_mps = std::min(los.min_speed_mps, los.max_speed_mps);
@@ -115,7 +115,7 @@ ExplorerError Explorer::configure(const MissionSpec& spec, GridConfigError& grid
   target_is_search_ = false;
   replanning_ = false;
   search_done_ = false;
-  search_visited_ = 0;
+  search_visited_.fill(0);
   have_last_step_ = false;
   scan_turned_rad_ = 0.0f;
   structures_total_ = 0;
@@ -187,19 +187,22 @@ void Explorer::viewCycle(TimeUs now_us, const Pose2& pose) {
     (void)risk_.computeReachable(pose.position_ne);  // false only outside the box: all kept
   }
   dropUnreachableViewpoints();
-  // A structure whose camera viewpoints were all visited without resolving them is stuck too:
-  // widen its candidates to every unviewed surface cell (VIEW-22, MIS-05).
+  // A structure without a fresh camera viewpoint -- all visited without resolving them, or all
+  // dropped as unreachable -- is stuck: widen its candidates to every unviewed surface cell
+  // (VIEW-22, MIS-05). The generator's own fallback cannot see the second case, since a
+  // viewpoint in sealed water is valid on the grid and only the risk map knows it is not
+  // reachable; a mission once ended with a face never looked at for that reason.
   ViewpointGenerator::StructureMask stuck{};
   ViewpointGenerator::StructureMask has_fresh{};
   for (const Viewpoint& v : viewpoints_) {
-    if (v.kind != ViewpointKind::camera || v.structure >= stuck.size()) continue;
-    stuck[v.structure] = true;
+    if (v.kind != ViewpointKind::camera || v.structure >= has_fresh.size()) continue;
     if (!nbv_.isTabu(v)) has_fresh[v.structure] = true;
   }
   bool any_stuck = false;
-  for (std::size_t id = 0; id < stuck.size(); ++id) {
-    stuck[id] = stuck[id] && !has_fresh[id];
-    any_stuck = any_stuck || stuck[id];
+  for (const Structure& st : objects_.structures()) {
+    if (st.ignored || st.id >= stuck.size() || has_fresh[st.id]) continue;
+    stuck[st.id] = true;
+    any_stuck = true;
   }
   if (any_stuck) {
     counters_.fallback_viewpoints += generator_.appendFallback(grid_, objects_, stuck, viewpoints_);
@@ -255,8 +258,11 @@ void Explorer::chooseTarget(TimeUs now_us, const Pose2& pose) {
     if (new_target || moved || motion_ == Motion::hold) startPlanning(now_us, pose);
     return;
   }
-  // No viewpoint left.
-  if (structures_total_ > 0 || search_done_) {
+  // No viewpoint left. Before the mission ends, the parts of the box the sonar has not seen
+  // yet are searched (MIS-04): a structure found so far may be a fragment or an outlier blob
+  // (harsh noise: a one-square-metre "structure" after the initial scan once ended a harbor
+  // mission with nothing inspected), or there may be more than one structure.
+  if (search_done_) {
     phase_ = ExplorerPhase::complete;
     has_target_ = false;
     replanning_ = false;
@@ -264,13 +270,14 @@ void Explorer::chooseTarget(TimeUs now_us, const Pose2& pose) {
     motion_ = Motion::hold;
     return;
   }
-  // Nothing found yet: search the box. The structures lie inside it, so the vehicle visits the
-  // centre and then the centres of the four quadrants, nearest first, until the sonar finds
-  // something (then viewpoints appear and the inspection starts) or all have been visited.
+  // Search the box. The structures lie inside it, so the vehicle visits the centre and then
+  // the centres of the four quadrants, nearest first, skipping those whose surroundings the
+  // sonar has already seen, until the sonar finds something (then viewpoints appear and the
+  // inspection starts) or no search point is left.
   if (!target_is_search_) {
     Vec2f point;
     if (!nextSearchPoint(pose, point)) {
-      search_done_ = true;  // every search point visited and still nothing: nothing to inspect
+      search_done_ = true;  // every search point visited or already seen: nothing more to find
       return;
     }
     target_ = Viewpoint{};
@@ -285,36 +292,64 @@ void Explorer::chooseTarget(TimeUs now_us, const Pose2& pose) {
 }
 
 bool Explorer::nextSearchPoint(const Pose2& pose, Vec2f& point) {
+  // Search points: the centres of a lattice of square tiles over the box, tiles of
+  // search_spacing_m or larger so that there are at most kSearchTilesPerSide a side. The
+  // nearest tile centre whose surroundings are still unseen enough (and which the vehicle can
+  // reach) is the next; a tile handed out, or found already seen, is never offered again
+  // (an unseen cell never becomes unseen again once observed). O(tiles * (2 r / res)^2).
   const GridGeometry& g = grid_.geometry();
   const Vec2f size = g.sizeM();
-  // 0: centre; 1..4: quadrant centres.
-  const Vec2f points[kSearchPoints] = {
-      g.origin_ne + 0.5f * size,
-      g.origin_ne + Vec2f(0.25f * size.x(), 0.25f * size.y()),
-      g.origin_ne + Vec2f(0.25f * size.x(), 0.75f * size.y()),
-      g.origin_ne + Vec2f(0.75f * size.x(), 0.25f * size.y()),
-      g.origin_ne + Vec2f(0.75f * size.x(), 0.75f * size.y())};
-  // The centre first, then the nearest point not yet visited; a point the vehicle already
-  // stands on counts as visited at once. Bound: kSearchPoints rounds.
-  for (int round = 0; round < kSearchPoints; ++round) {
-    int best = -1;
-    float best_d = INFINITY;
-    for (int i = 0; i < kSearchPoints; ++i) {
-      if ((search_visited_ & (1u << i)) != 0) continue;
-      const float d = i == 0 ? -1.0f : (points[i] - pose.position_ne).norm();
-      if (d < best_d) {
-        best_d = d;
-        best = i;
-      }
+  const std::int32_t tn = searchTilesAlong(size.x()), te = searchTilesAlong(size.y());
+  const Vec2f tile(size.x() / static_cast<float>(tn), size.y() / static_cast<float>(te));
+  std::int32_t best = -1;
+  float best_d = INFINITY;
+  for (std::int32_t i = 0; i < tn * te; ++i) {  // bound: kSearchTilesPerSide^2
+    const std::size_t word = static_cast<std::size_t>(i) / 64u;
+    const std::uint64_t bit = 1ull << (static_cast<std::uint32_t>(i) % 64u);
+    if ((search_visited_[word] & bit) != 0) continue;
+    const Vec2f c = g.origin_ne + Vec2f((static_cast<float>(i / te) + 0.5f) * tile.x(),
+                                        (static_cast<float>(i % te) + 0.5f) * tile.y());
+    const float d = (c - pose.position_ne).norm();
+    if (d >= best_d) continue;
+    if (!risk_.reachable(c) ||
+        unseenFractionNear(c, tuning_.search_radius_m) < tuning_.search_min_unseen_fraction) {
+      search_visited_[word] |= bit;  // seen already (or sealed off): nothing to search there
+      continue;
     }
-    if (best < 0) return false;
-    search_visited_ |= 1u << best;
-    if ((points[best] - pose.position_ne).norm() >= 1.0f) {
-      point = points[best];
-      return true;
+    best = i;
+    best_d = d;
+  }
+  if (best < 0) return false;
+  search_visited_[static_cast<std::size_t>(best) / 64u] |= 1ull << (static_cast<std::uint32_t>(best) % 64u);
+  point = g.origin_ne + Vec2f((static_cast<float>(best / te) + 0.5f) * tile.x(),
+                              (static_cast<float>(best % te) + 0.5f) * tile.y());
+  return true;
+}
+
+std::int32_t Explorer::searchTilesAlong(float extent_m) const {
+  const float spacing = tuning_.search_spacing_m > 0.0f ? tuning_.search_spacing_m : extent_m;
+  const std::int32_t n = static_cast<std::int32_t>(std::ceil(extent_m / spacing));
+  return std::max<std::int32_t>(1, std::min<std::int32_t>(n, kSearchTilesPerSide));
+}
+
+float Explorer::unseenFractionNear(const Vec2f& centre_ne, float radius_m) const {
+  const GridGeometry& g = grid_.geometry();
+  const CellCoord lo = g.cellOf(centre_ne - Vec2f(radius_m, radius_m));
+  const CellCoord hi = g.cellOf(centre_ne + Vec2f(radius_m, radius_m));
+  const std::int32_t n0 = std::max(lo.north, 0), n1 = std::min(hi.north, g.cells_north - 1);
+  const std::int32_t e0 = std::max(lo.east, 0), e1 = std::min(hi.east, g.cells_east - 1);
+  const float r2 = radius_m * radius_m;
+  std::int32_t inside = 0, unseen = 0;
+  // Bound: the clipped square around the circle, (2 radius / resolution + 1)^2 cells.
+  for (std::int32_t n = n0; n <= n1; ++n) {
+    for (std::int32_t e = e0; e <= e1; ++e) {
+      const CellCoord c{n, e};
+      if ((g.centreOf(c) - centre_ne).squaredNorm() > r2) continue;
+      ++inside;
+      if (grid_.label(c) == CellLabel::unseen) ++unseen;
     }
   }
-  return false;
+  return inside > 0 ? static_cast<float>(unseen) / static_cast<float>(inside) : 0.0f;
 }
 
 bool Explorer::findValidStart(const Vec2f& near_ne, Vec2f& start_ne) const {

@@ -8,6 +8,7 @@
 // Thread-safety: not thread-safe; one thread configures and steps it.
 #pragma once
 
+#include <array>
 #include <cstdint>
 
 #include "firmware/core/common/geometry.hpp"
@@ -119,6 +120,18 @@ struct ExplorerTuning {
   // in place in front of it (0 = plan to the viewpoint itself). Used only when that leg is
   // free and the vehicle is farther away than the leg is long.
   float camera_approach_leg_m = 6.0f;
+  // Search (MIS-04): the box is tiled (tiles of search_spacing_m, at most 16 a side); a tile's
+  // centre is visited only while at least search_min_unseen_fraction of the cells within
+  // search_radius_m of it are still unseen (half the sonar's default range: from the centre the
+  // sonar sees that far with margin).
+  float search_spacing_m = 10.0f;
+  float search_radius_m = 10.0f;
+  float search_min_unseen_fraction = 0.2f;
+  // Added to the vehicle's radius wherever validity is decided (risk map, viewpoints): the map
+  // knows the structure only to a cell, the navigation drifts, and the autopilot lags the
+  // setpoints, so a plan that just clears the map's obstacles at the bare radius can graze the
+  // real one (1 grazing contact in 40 unseen-world runs without it).
+  float safety_margin_m = 0.1f;
   float replan_target_shift_m = 1.0f;    // a kept viewpoint that crept farther is re-planned to
   float initial_scan_turn_rad = kTwoPi;  // turn in place at start so the sonar sees all round
   float camera_depth_tolerance_m = 0.5f; // camera footprints count only near mission depth
@@ -176,9 +189,11 @@ class Explorer final : public MissionCore {
   void startPlanning(TimeUs now_us, const Pose2& pose);
   void planSlice(TimeUs now_us, const Pose2& pose, std::uint32_t planner_iterations);
   bool findValidStart(const Vec2f& near_ne, Vec2f& start_ne) const;
-  static constexpr int kSearchPoints = 5;
+  static constexpr std::int32_t kSearchTilesPerSide = 16;  // search lattice: at most 16 x 16 tiles
   // The next search point not yet visited (false when all are); marks it visited.
   bool nextSearchPoint(const Pose2& pose, Vec2f& point);
+  float unseenFractionNear(const Vec2f& centre_ne, float radius_m) const;
+  std::int32_t searchTilesAlong(float extent_m) const;
   void abandonTarget(TimeUs now_us);
   void updateMotion(TimeUs now_us, const Pose2& pose, std::uint32_t planner_iterations,
                     float dt_s, ExplorerOutput& out);
@@ -208,7 +223,7 @@ class Explorer final : public MissionCore {
   bool replanning_ = false;         // following the old path while planning to a new target
   bool approach_leg_ = false;       // the plan aims at the approach point: append the leg
   bool search_done_ = false;
-  std::uint32_t search_visited_ = 0;  // bit i: search point i handed out
+  std::array<std::uint64_t, kSearchTilesPerSide * kSearchTilesPerSide / 64> search_visited_{};  // bit i: tile i done
   std::uint64_t plan_iterations_ = 0;
   TimeUs last_step_us_ = 0;
   bool have_last_step_ = false;

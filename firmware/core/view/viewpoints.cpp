@@ -307,7 +307,23 @@ void ViewpointGenerator::consider(const Grid& grid, Viewpoint& vp, ViewpointSet&
     // water (the end of the only face seen so far) yields no range viewpoint at all, and the
     // mission ends with the rest of the structure never explored.
     bool rescued = false;
-    if (vp.kind == ViewpointKind::range) {
+    // Any viewpoint (VIEW-24): the normal may point the wrong way. Missed detections mark the
+    // inside of a structure as water, and a face the vehicle has not flown past has little
+    // water evidence outside; the region growth then leans inwards and the viewpoint lands in
+    // the structure. The opposite side at the same standoff keeps a camera view square.
+    {
+      Viewpoint alt = vp;
+      alt.normal_ne = -nr.normal_ne;
+      alt.position_ne = target_c + standoff * alt.normal_ne;
+      alt.heading_rad = cameraHeadingToward(alt.position_ne, target_c, params_.camera_side);
+      DiscardReason alt_reason = DiscardReason::no_normal;
+      if (checkValidity(grid, alt, alt_reason)) {
+        vp = alt;
+        rescued = true;
+        ++stats_.flipped;
+      }
+    }
+    if (!rescued && vp.kind == ViewpointKind::range) {
       constexpr float kTurnsRad[] = {degToRad(30.0f),  degToRad(-30.0f), degToRad(60.0f),
                                      degToRad(-60.0f), degToRad(90.0f),  degToRad(-90.0f)};
       for (const float turn : kTurnsRad) {  // bound: six tries

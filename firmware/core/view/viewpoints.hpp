@@ -140,6 +140,7 @@ struct GenerateStats {
   std::uint32_t camera_fallback_kept = 0;        // viewpoints the fallback added
   std::uint32_t skipped_no_structure = 0;  // target's structure untracked or ignored
   std::uint32_t range_turned = 0;          // range viewpoints placed off the normal (VIEW-23)
+  std::uint32_t flipped = 0;               // viewpoints placed on the opposite normal (VIEW-24)
   std::array<std::uint32_t, kDiscardReasonCount> discarded{};  // per DiscardReason
   std::uint32_t merged = 0;              // valid candidates merged into a kept viewpoint
   std::uint32_t dropped_capacity = 0;    // valid, unmerged, no room in the output

@@ -177,7 +177,7 @@ TEST_CASE("MIS-02 MIS-03 block scene: scan, choose a viewpoint, fly to it, bound
   REQUIRE(viewed > 10);
 }
 
-TEST_CASE("MIS-04 nothing in the box: search the centre and the quadrants, then complete",
+TEST_CASE("MIS-04 nothing in the box: search it tile by tile until the sonar has seen it, then complete",
           "[mission]") {
   GridConfigError ge;
   REQUIRE(g_explorer.configure(wallSpec(), ge) == ExplorerError::ok);
@@ -187,30 +187,33 @@ TEST_CASE("MIS-04 nothing in the box: search the centre and the quadrants, then 
   ExplorerOutput out;
   float head = 0.0f;
   bool complete = false;
-  // The box is [-20, 20]^2: centre (0, 0), quadrant centres (+-10, +-10).
-  const Vec2f points[5] = {Vec2f(0, 0), Vec2f(-10, -10), Vec2f(-10, 10), Vec2f(10, -10),
-                           Vec2f(10, 10)};
-  float closest[5] = {1e9f, 1e9f, 1e9f, 1e9f, 1e9f};
-  for (int k = 0; k < 12000 && !complete; ++k) {
+  // A sonar that sees nothing within its 19 m: the box is [-20, 20]^2, so from the start (-10, 0)
+  // the far side stays unseen until the vehicle goes there.
+  const Block far_away{1000.0f, 1001.0f, 0.0f, 1.0f};
+  float far_north = -1e9f;
+  int k = 0;
+  for (; k < 12000 && !complete; ++k) {
     const TimeUs now = k * 100000;
     v.nav.time_us = now;
-    const Block far_away{1000.0f, 1001.0f, 0.0f, 1.0f};  // out of range: no detections
     g_explorer.addBeam(idealBeam(v.nav, head, far_away, now));
     head = wrapPi(head + degToRad(1.8f));
     g_explorer.step(now, v.nav, 100, out);
     complete = out.phase == ExplorerPhase::complete;
-    for (int i = 0; i < 5; ++i) {
-      closest[i] = std::min(closest[i], (Vec2f(v.nav.north_m, v.nav.east_m) - points[i]).norm());
-    }
+    far_north = std::max(far_north, v.nav.north_m);
     v.apply(out, 0.1f);
   }
+  INFO("steps " << k << ", northernmost " << far_north << " m");
   REQUIRE(complete);
   REQUIRE(out.structures_total == 0);
-  // It went to every search point before giving up.
-  for (int i = 0; i < 5; ++i) {
-    INFO("search point " << i);
-    CHECK(closest[i] < 1.5f);
+  // It went looking: north of where it started, far enough for the sonar to reach the far edge.
+  CHECK(far_north > 0.0f);
+  // And it ended only once the box was seen: at most 10 % of its cells still unseen.
+  const Grid& g = g_explorer.grid();
+  int unseen = 0;
+  for (std::int32_t i = 0; i < g.geometry().cellCount(); ++i) {
+    if (g.cell(i).label == CellLabel::unseen) ++unseen;
   }
+  CHECK(static_cast<float>(unseen) < 0.1f * static_cast<float>(g.geometry().cellCount()));
 }
 
 TEST_CASE("MIS-08 a starved planner only plans slower: the viewpoint is not given up", "[mission]") {

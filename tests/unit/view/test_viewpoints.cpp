@@ -557,3 +557,39 @@ TEST_CASE("VIEW-V14 a range viewpoint whose normal position is invalid is placed
   }
   CHECK(rescued);
 }
+
+TEST_CASE("VIEW-V15 a normal that points into the structure is flipped to the open side",
+          "[view][viewpoints][VIEW-V15][VIEW-24]") {
+  // A wall (rows 50-51) with a thin band of water behind it (rows 52-54, what missed echoes
+  // leave inside a structure) and then the occluded inside; in front of it two rows never
+  // observed (47-49: the vehicle has not been there), then open water. The region growth from
+  // a wall cell finds water only behind it, so the normal points inwards, where a viewpoint
+  // 2.5 m out lands in the occluded inside.
+  REQUIRE(makeBox(g_grid, 40.0f, 0.5f));
+  fill(g_grid, CellLabel::empty);
+  paintRect(g_grid, 55, 0, 79, 79, CellLabel::occluded);
+  paintRect(g_grid, 47, 0, 49, 79, CellLabel::unseen);
+  paintRect(g_grid, 50, 10, 51, 69, CellLabel::occupied);
+  const ViewParams p;
+  REQUIRE(run(p) == GenerateStatus::ok);
+  CHECK(g_gen.stats().flipped > 0);
+  int in_front = 0, behind = 0;
+  for (const Viewpoint& v : g_set) {
+    if (v.kind != ViewpointKind::camera) continue;
+    const Vec2f target_c = g_grid.geometry().centreOf(v.target);
+    INFO("camera viewpoint at " << v.position_ne.x() << "," << v.position_ne.y());
+    if (v.position_ne.x() < 25.0f) {
+      ++in_front;
+      CHECK((v.position_ne - target_c).norm() == Approx(p.camera_standoff_m).margin(kTol));
+      // Away from the wall's ends (east 5..35 m): square to it, straight south of the target.
+      if (target_c.y() > 8.0f && target_c.y() < 32.0f) {
+        CHECK(std::fabs(v.position_ne.y() - target_c.y()) < 0.3f);
+        CHECK(v.normal_ne.x() < -0.9f);
+      }
+    } else {
+      ++behind;
+    }
+  }
+  CHECK(in_front > 0);
+  CHECK(behind == 0);
+}
