@@ -301,42 +301,37 @@ void ViewpointGenerator::consider(const Grid& grid, Viewpoint& vp, ViewpointSet&
   vp.heading_rad = cameraHeadingToward(vp.position_ne, target_c, params_.camera_side);
   DiscardReason reason = DiscardReason::no_normal;
   if (!checkValidity(grid, vp, reason)) {
-    // Range viewpoint (VIEW-23): the sonar need not look square, only see the target. Before
-    // giving the target up, try directions turned away from the normal, nearest first; the
-    // first valid one stands in. Without this, a frontier whose normal points into unknown
-    // water (the end of the only face seen so far) yields no range viewpoint at all, and the
-    // mission ends with the rest of the structure never explored.
-    bool rescued = false;
-    // Any viewpoint (VIEW-24): the normal may point the wrong way. Missed detections mark the
-    // inside of a structure as water, and a face the vehicle has not flown past has little
-    // water evidence outside; the region growth then leans inwards and the viewpoint lands in
-    // the structure. The opposite side at the same standoff keeps a camera view square.
-    {
+    // Alternatives, in order, each at the same standoff; the first valid one stands in:
+    // - any viewpoint (VIEW-24): the opposite normal. Missed detections mark the inside of a
+    //   structure as water, and a face the vehicle has not flown past has little water evidence
+    //   outside, so the region growth can lean inwards and put the viewpoint in the structure;
+    //   the opposite side keeps a camera view square.
+    // - a range viewpoint (VIEW-23): directions turned from the normal, nearest first. The sonar
+    //   need not look square, only see the target; without them a frontier whose normal points
+    //   into unknown water (the end of the only face seen so far) yields no range viewpoint, and
+    //   the mission ends with the rest of the structure never explored.
+    auto tryDirection = [&](const Vec2f& dir) {
       Viewpoint alt = vp;
-      alt.normal_ne = -nr.normal_ne;
-      alt.position_ne = target_c + standoff * alt.normal_ne;
+      alt.position_ne = target_c + standoff * dir;
       alt.heading_rad = cameraHeadingToward(alt.position_ne, target_c, params_.camera_side);
       DiscardReason alt_reason = DiscardReason::no_normal;
-      if (checkValidity(grid, alt, alt_reason)) {
-        vp = alt;
-        rescued = true;
-        ++stats_.flipped;
-      }
+      if (!checkValidity(grid, alt, alt_reason)) return false;
+      vp = alt;
+      return true;
+    };
+    bool rescued = tryDirection(-nr.normal_ne);
+    if (rescued) {
+      vp.normal_ne = -nr.normal_ne;
+      ++stats_.flipped;
     }
     if (!rescued && vp.kind == ViewpointKind::range) {
       constexpr float kTurnsRad[] = {degToRad(30.0f),  degToRad(-30.0f), degToRad(60.0f),
                                      degToRad(-60.0f), degToRad(90.0f),  degToRad(-90.0f)};
       for (const float turn : kTurnsRad) {  // bound: six tries
-        Viewpoint alt = vp;
         const float c = std::cos(turn), s = std::sin(turn);
-        const Vec2f dir(c * nr.normal_ne.x() - s * nr.normal_ne.y(),
-                        s * nr.normal_ne.x() + c * nr.normal_ne.y());
-        alt.position_ne = target_c + standoff * dir;
-        alt.heading_rad = cameraHeadingToward(alt.position_ne, target_c, params_.camera_side);
-        DiscardReason alt_reason = DiscardReason::no_normal;
-        if (checkValidity(grid, alt, alt_reason)) {
-          vp = alt;
-          rescued = true;
+        rescued = tryDirection(Vec2f(c * nr.normal_ne.x() - s * nr.normal_ne.y(),
+                                     s * nr.normal_ne.x() + c * nr.normal_ne.y()));
+        if (rescued) {
           ++stats_.range_turned;
           break;
         }
