@@ -658,6 +658,31 @@ void scenarioForgedCommand(Session& s) {
         "heartbeat cmd_refused +4 in all (the genuine commands not counted)");
 }
 
+// Navigation stamped `offset_us` off the sonar's time but advancing, for up to `max_us` or
+// until the vehicle is stopped by the sonar watchdog (bit 1 and zero surge).
+struct OffsetNavRun {
+  bool nav_fault = false;  // the nav timeout bit was seen
+  bool rejected = false;   // the beams-rejected bit was seen
+  TimeUs t_start = 0;
+  TimeUs t_stop = 0;       // step at which the vehicle was stopped; 0 if it never was
+};
+OffsetNavRun runOffsetNav(Session& s, TimeUs offset_us, TimeUs max_us) {
+  OffsetNavRun r;
+  s.nav_mode = Session::NavMode::offset;
+  s.nav_time_us = offset_us;
+  r.t_start = s.clock.nowUs();
+  const TimeUs end = r.t_start + max_us;
+  for (int guard = 0; guard < 200 && s.clock.nowUs() < end && r.t_stop == 0; ++guard) {
+    s.step();
+    r.nav_fault = r.nav_fault || hasBits(s, kFaultNavTimeout);
+    r.rejected = r.rejected || hasBits(s, kFaultBeamsRejected);
+    if (hasBits(s, kFaultSonarTimeout) && s.peer.inbox().last_setpoints.surge_mps == 0.0f) {
+      r.t_stop = s.last_step_us;
+    }
+  }
+  return r;
+}
+
 void scenarioStaleNav(Session& s) {
   if (!driveForward(s)) return;
   const TimeUs timeout_us = FwConfig{}.nav_timeout_ms * 1000;
@@ -701,25 +726,13 @@ void scenarioStaleNav(Session& s) {
   //    and the sonar watchdog, fed by usable beams only (EXE-35), stops the vehicle.
   const TimeUs sonar_timeout_us = FwConfig{}.sonar_timeout_ms * 1000;
   s.waitFor([&] { return !hasBits(s, kFaultBeamsRejected); }, 2000000);
-  s.nav_mode = Session::NavMode::offset;
-  s.nav_time_us = -kStale;
-  bool nav_fault = false, rejected = false;
-  TimeUs t_start = s.clock.nowUs(), t_stop = 0;
-  TimeUs end = t_start + sonar_timeout_us + 2000000;
-  for (int guard = 0; guard < 200 && s.clock.nowUs() < end && t_stop == 0; ++guard) {
-    s.step();
-    nav_fault = nav_fault || hasBits(s, kFaultNavTimeout);
-    rejected = rejected || hasBits(s, kFaultBeamsRejected);
-    if (hasBits(s, kFaultSonarTimeout) && s.peer.inbox().last_setpoints.surge_mps == 0.0f) {
-      t_stop = s.last_step_us;
-    }
-  }
-  check(rejected, "lagging nav (5 s old, advancing): beams without a pose dropped, bit 11 set");
-  check(t_stop != 0 && t_stop - t_start >= sonar_timeout_us - 150000 &&
-            t_stop - t_start <= sonar_timeout_us + 3 * s.period + 100000,
-        "lagging nav: sonar watchdog (usable beams) stops the vehicle " + ms(t_stop - t_start) +
-            " after the lag began (timeout " + ms(sonar_timeout_us) + ")");
-  check(!nav_fault, "lagging nav: no nav timeout (the navigation itself is alive)");
+  const OffsetNavRun lag = runOffsetNav(s, -kStale, sonar_timeout_us + 2000000);
+  check(lag.rejected, "lagging nav (5 s old, advancing): beams without a pose dropped, bit 11 set");
+  check(lag.t_stop != 0 && lag.t_stop - lag.t_start >= sonar_timeout_us - 150000 &&
+            lag.t_stop - lag.t_start <= sonar_timeout_us + 3 * s.period + 100000,
+        "lagging nav: sonar watchdog (usable beams) stops the vehicle " +
+            ms(lag.t_stop - lag.t_start) + " after the lag began (timeout " + ms(sonar_timeout_us) + ")");
+  check(!lag.nav_fault, "lagging nav: no nav timeout (the navigation itself is alive)");
   check(hbState(s) == proto::FirmwareState::fault, "lagging nav: state fault");
   s.nav_mode = Session::NavMode::normal;
   TimeUs t_fresh2 = s.clock.nowUs();
@@ -732,24 +745,13 @@ void scenarioStaleNav(Session& s) {
   //    newest); once the history holds only future samples the beams fall before it (bit 11)
   //    and the sonar watchdog stops the vehicle; fresh samples afterwards are older than the
   //    newest by more than the timeout: the history restarts and the mission goes on.
-  s.nav_mode = Session::NavMode::offset;
-  s.nav_time_us = kStale;
-  nav_fault = rejected = false;
-  t_start = s.clock.nowUs();
-  t_stop = 0;
-  end = t_start + sonar_timeout_us + 4000000;  // the history (16 samples) drains first
-  for (int guard = 0; guard < 200 && s.clock.nowUs() < end && t_stop == 0; ++guard) {
-    s.step();
-    nav_fault = nav_fault || hasBits(s, kFaultNavTimeout);
-    rejected = rejected || hasBits(s, kFaultBeamsRejected);
-    if (hasBits(s, kFaultSonarTimeout) && s.peer.inbox().last_setpoints.surge_mps == 0.0f) {
-      t_stop = s.last_step_us;
-    }
-  }
-  check(rejected, "future nav (5 s ahead): beams without a pose dropped, bit 11 set");
-  check(t_stop != 0 && t_stop - t_start >= sonar_timeout_us - 150000,
-        "future nav: sonar watchdog stops the vehicle (" + ms(t_stop - t_start) + " after the lead began)");
-  check(!nav_fault, "future nav: no nav timeout");
+  // The history (16 samples) drains first.
+  const OffsetNavRun lead = runOffsetNav(s, kStale, sonar_timeout_us + 4000000);
+  check(lead.rejected, "future nav (5 s ahead): beams without a pose dropped, bit 11 set");
+  check(lead.t_stop != 0 && lead.t_stop - lead.t_start >= sonar_timeout_us - 150000,
+        "future nav: sonar watchdog stops the vehicle (" + ms(lead.t_stop - lead.t_start) +
+            " after the lead began)");
+  check(!lead.nav_fault, "future nav: no nav timeout");
   s.nav_mode = Session::NavMode::normal;
   t_fresh = s.clock.nowUs();
   const TimeUs t_nofault =
@@ -757,7 +759,7 @@ void scenarioStaleNav(Session& s) {
   check(t_nofault != 0, "fresh nav after future nav (5 s older than the newest: history "
                         "restarted): beams used again, exploring (" + ms(t_nofault - t_fresh) + ")");
   bool fault_after = false;
-  end = s.clock.nowUs() + 1000000;
+  const TimeUs end = s.clock.nowUs() + 1000000;
   for (int guard = 0; guard < 100 && s.clock.nowUs() < end; ++guard) {
     s.step();
     fault_after = fault_after || !exploringHealthy(s);
