@@ -78,7 +78,7 @@ struct ValueTable {
 // Why a command was refused. The firmware picks the first that applies.
 #define UVP_ENUM_REFUSAL_REASON(E)                                                             \
   E(none, 0) E(wrong_state, 1) E(unknown_commander, 2) E(stale_counter, 3) E(box_too_large, 4) \
-  E(bad_resolution, 5) E(bad_depth, 6) E(bad_value, 7) E(not_configured, 8)
+  E(bad_resolution, 5) E(bad_depth, 6) E(bad_value, 7) E(not_configured, 8) E(bad_crc, 9)
 #define UVP_ENUM_FIRMWARE_STATE(E) \
   E(idle, 0) E(configured, 1) E(exploring, 2) E(paused, 3) E(complete, 4) E(aborted, 5) E(fault, 6)
 #define UVP_ENUM_CAMERA_SIDE(E) E(left, 0) E(right, 1)
@@ -157,7 +157,7 @@ inline constexpr std::uint32_t kNavInvalid = 1u << 8;    // nav system flags its
   X(command, MissionCommand, 32, 8, false, 1, 0, 0, 4, "", &kMissionCommandValues,             \
     "Command answered")                                                                        \
   X(result, ReplyResult, 40, 8, false, 1, 0, 0, 1, "", &kReplyResultValues, "accepted/refused") \
-  X(reason, RefusalReason, 48, 8, false, 1, 0, 0, 8, "", &kRefusalReasonValues,                \
+  X(reason, RefusalReason, 48, 8, false, 1, 0, 0, 9, "", &kRefusalReasonValues,                \
     "Why it was refused (none when accepted)")                                                 \
   X(state, FirmwareState, 56, 8, false, 1, 0, 0, 6, "", &kFirmwareStateValues,                 \
     "Mission state after the command")

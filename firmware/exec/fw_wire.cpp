@@ -79,7 +79,7 @@ proto::RefusalReason toWire(RefusalReason r) {
   switch (r) {
     case RefusalReason::none: return proto::RefusalReason::none;
     // The message set has no CRC reason (yet): a frame that fails its CRC is "bad value".
-    case RefusalReason::bad_crc: return proto::RefusalReason::bad_value;
+    case RefusalReason::bad_crc: return proto::RefusalReason::bad_crc;
     case RefusalReason::stale_counter: return proto::RefusalReason::stale_counter;
     case RefusalReason::wrong_commander: return proto::RefusalReason::unknown_commander;
     case RefusalReason::wrong_state: return proto::RefusalReason::wrong_state;

@@ -49,7 +49,23 @@
 namespace ob = ompl::base;
 namespace og = ompl::geometric;
 using uvp::Vec2f;
-using Clock = std::chrono::steady_clock;
+// Planning time is the calling thread's CPU time: on a shared machine (CI, a Monte Carlo on the
+// other core) another process's load then counts against neither planner, and both are timed
+// the same way in the same run. The run's total stays wall time.
+struct ThreadCpuClock {
+  using duration = std::chrono::nanoseconds;
+  using rep = duration::rep;
+  using period = duration::period;
+  using time_point = std::chrono::time_point<ThreadCpuClock>;
+  static constexpr bool is_steady = true;
+  static time_point now() {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return time_point(duration(static_cast<rep>(ts.tv_sec) * 1000000000 + ts.tv_nsec));
+  }
+};
+using Clock = ThreadCpuClock;
+using WallClock = std::chrono::steady_clock;
 
 namespace {
 
@@ -347,7 +363,7 @@ int main(int argc, char** argv) {
   const Options o = parse(argc, argv);
   ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
   ompl::RNG::setSeed(o.seed);
-  const auto run_start = Clock::now();
+  const auto run_start = WallClock::now();
 
   std::vector<std::string> queries;
   try {
@@ -419,7 +435,7 @@ int main(int argc, char** argv) {
   }
   const double ours_us = ours_iters ? 1e6 * ours_time / static_cast<double>(ours_iters) : 0.0;
   const double ompl_us = ompl_iters ? 1e6 * ompl_time / static_cast<double>(ompl_iters) : 0.0;
-  const double total_s = std::chrono::duration<double>(Clock::now() - run_start).count();
+  const double total_s = std::chrono::duration<double>(WallClock::now() - run_start).count();
   nlohmann::json j;
   j["problems"] = count;
   j["source"] = o.problems_dir.empty() ? "random" : o.problems_dir;

@@ -273,6 +273,7 @@ TEST_CASE("EXE-14 forged commands are refused with a reason and counted", "[app]
     (void)r->peer.sendRaw(f);
     r->tick();
     REQUIRE(r->peer.inbox().last_reply.result == proto::ReplyResult::refused);
+    REQUIRE(r->peer.inbox().last_reply.reason == proto::RefusalReason::bad_crc);
     REQUIRE(r->app.counters().cmd_bad_crc == 1u);
   }
   SECTION("replayed frame (same counter)") {

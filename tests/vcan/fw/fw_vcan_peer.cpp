@@ -606,16 +606,16 @@ void scenarioForgedCommand(Session& s) {
             rep.state == proto::FirmwareState::exploring,
         "repeated E2E counter: refused stale_counter, sequence echoed, still exploring");
 
-  // 3. Right commander, fresh counter, CRC byte corrupted. The message set has no bad_crc reason:
-  //    designed answer bad_value (sdd.md, "Commands with a bad CRC are answered").
+  // 3. Right commander, fresh counter, CRC byte corrupted: answered bad_crc (sdd.md, "Commands
+  //    with a bad CRC are answered").
   m.request_seq = 202;
   (void)s.peer.tx_control.encode(m, f);
   f.data[0] ^= 0x5A;
   got = commandAndReply(s, [&] { (void)s.peer.sendRaw(f); });
   check(got && rep.result == proto::ReplyResult::refused &&
-            rep.reason == proto::RefusalReason::bad_value && rep.commander_id == 1 &&
+            rep.reason == proto::RefusalReason::bad_crc && rep.commander_id == 1 &&
             rep.request_seq == 202 && rep.state == proto::FirmwareState::exploring,
-        "bad CRC: refused (bad_value on the wire), sequence echoed, still exploring");
+        "bad CRC: refused bad_crc, sequence echoed, still exploring");
 
   // Counted: the heartbeat's refusal counter; commands are answered, not dropped as bus junk.
   check(nextHeartbeat(s), "heartbeat after the forgeries");
