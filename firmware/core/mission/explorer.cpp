@@ -200,7 +200,8 @@ void Explorer::viewCycle(TimeUs now_us, const Pose2& pose) {
   }
   bool any_stuck = false;
   for (const Structure& st : objects_.structures()) {
-    if (st.ignored || st.id >= stuck.size() || has_fresh[st.id]) continue;
+    // A structure the camera has seen whole has nothing for the fallback: skip its grid pass.
+    if (st.ignored || st.id >= stuck.size() || has_fresh[st.id] || st.occupied_cells == 0) continue;
     stuck[st.id] = true;
     any_stuck = true;
   }
@@ -247,8 +248,8 @@ void Explorer::chooseTarget(TimeUs now_us, const Pose2& pose) {
   if (choice.status == NbvStatus::chosen) {
     phase_ = ExplorerPhase::inspecting;
     // A kept choice is the same viewpoint re-validated on the new map; it may have crept a little
-    // as the map grew. Re-plan only when it moved far enough to matter.
-    const bool moved = (choice.viewpoint.position_ne - target_.position_ne).norm() >
+    // as the map grew. Re-plan only when it is far enough from where the flown plan leads.
+    const bool moved = (choice.viewpoint.position_ne - planned_target_.position_ne).norm() >
                        tuning_.replan_target_shift_m;
     const bool new_target = !has_target_ || target_is_search_ || !choice.kept;
     target_ = choice.viewpoint;
@@ -394,6 +395,7 @@ void Explorer::startPlanning(TimeUs now_us, const Pose2& pose) {
       approach_leg_ = true;
     }
   }
+  planned_target_ = target_;
   const RrtStatus status = planner_.start(risk_, start, goal, seed_);
   seed_ = seed_ * 1664525u + 1013904223u;  // next plan, next stream; deterministic
   if (status != RrtStatus::ok) {
@@ -512,7 +514,14 @@ void Explorer::updateMotion(TimeUs now_us, const Pose2& pose, std::uint32_t plan
       out.surge_mps = lo.surge_mps;
       out.heading_rad = lo.heading_rad;
       hold_heading_rad_ = lo.heading_rad;
-      if (lo.status == LosStatus::reached) {
+      if (lo.status == LosStatus::reached && replanning_) {
+        // The end of the old path, not the (moved or new) target being planned: wait there for
+        // the new plan instead of marking a viewpoint reached that the vehicle never visited.
+        los_.stop();
+        replanning_ = false;
+        motion_ = Motion::planning;
+        out.surge_mps = 0.0f;
+      } else if (lo.status == LosStatus::reached) {
         ++counters_.targets_reached;
         motion_ = Motion::dwelling;
         // Stay until the camera has taken a frame from the viewpoint.
@@ -525,9 +534,10 @@ void Explorer::updateMotion(TimeUs now_us, const Pose2& pose, std::uint32_t plan
       break;
     }
     case Motion::dwelling:
-      if (!target_is_search_) out.heading_rad = target_.heading_rad;
+      if (!target_is_search_) out.heading_rad = planned_target_.heading_rad;
       if (now_us >= dwell_until_us_) {
-        if (!target_is_search_) nbv_.markReached();  // a search point: the next one follows
+        // The viewpoint flown to (a search point: the next one follows).
+        if (!target_is_search_) nbv_.markReached(planned_target_);
         has_target_ = false;
         target_is_search_ = false;
         hold_heading_rad_ = pose.yaw_rad;

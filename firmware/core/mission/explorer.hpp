@@ -169,6 +169,7 @@ class Explorer final : public MissionCore {
 
   // Read-only views for telemetry, snapshots and figures.
   const ViewpointSet& viewpoints() const { return viewpoints_; }
+  const NextBestView& nextBestView() const { return nbv_; }
   const DiscardedSet& discardedViewpoints() const { return generator_.discarded(); }
   const ObjectMap& objects() const { return objects_; }
   const GenerateStats& viewpointStats() const { return generator_.stats(); }
@@ -219,6 +220,10 @@ class Explorer final : public MissionCore {
 
   bool has_target_ = false;
   Viewpoint target_{};
+  // Where the current plan leads (target_ when it was planned). A kept target creeps as the map
+  // grows; it is re-planned once it is replan_target_shift_m from here, and on arrival this,
+  // the viewpoint actually flown to, is what the next-best view remembers as visited (MIS-13).
+  Viewpoint planned_target_{};
   bool target_is_search_ = false;   // heading for the box centre, nothing found yet
   bool replanning_ = false;         // following the old path while planning to a new target
   bool approach_leg_ = false;       // the plan aims at the approach point: append the leg

@@ -133,19 +133,23 @@ NbvResult NextBestView::select(const Pose2& pose, const ViewpointSet& set,
   return r;
 }
 
-void NextBestView::markReached() {
-  if (!has_choice_) return;
+void NextBestView::remember(const Viewpoint& v) {
   if (visited_count_ == config::kMaxVisitedViewpoints) ++visited_overflow_;
-  visited_[visited_next_] = current_;
+  visited_[visited_next_] = v;
   visited_next_ = (visited_next_ + 1) % config::kMaxVisitedViewpoints;
   if (visited_count_ < config::kMaxVisitedViewpoints) ++visited_count_;
   has_choice_ = false;  // keep the anchor: stay on this structure
 }
 
+void NextBestView::markReached(const Viewpoint& visited) {
+  if (!has_choice_) return;
+  remember(visited);
+}
+
 void NextBestView::markUnreachable() {
   if (!has_choice_) return;
   ++unreachable_count_;
-  markReached();
+  remember(current_);
 }
 
 void NextBestView::reset() {

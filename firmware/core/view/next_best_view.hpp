@@ -73,9 +73,11 @@ class NextBestView {
   // object map it was generated with. Cannot fail: an empty set answers complete.
   NbvResult select(const Pose2& pose, const ViewpointSet& set, const ObjectMap& objects);
 
-  // The vehicle reached the current choice: remember it as visited and choose afresh next time
-  // (still on the same structure). No-op without a current choice.
-  void markReached();
+  // The vehicle reached the current choice: remember `visited` -- the viewpoint it actually flew
+  // to, which may differ from current() when the choice crept after it was planned -- as
+  // visited and choose afresh next time (still on the same structure). No-op without a current
+  // choice.
+  void markReached(const Viewpoint& visited);
   // The current choice cannot be reached (the path planner found no path within its budget):
   // it is remembered like a reached one, so it is not chosen again, and counted. No-op without a
   // current choice.
@@ -88,12 +90,18 @@ class NextBestView {
   bool hasChoice() const { return has_choice_; }
   const Viewpoint& current() const { return current_; }
   std::size_t visitedCount() const { return visited_count_; }
+  // The viewpoint remembered last (reached or given up); nullptr before the first.
+  const Viewpoint* lastVisited() const {
+    if (visited_count_ == 0) return nullptr;
+    return &visited_[(visited_next_ + config::kMaxVisitedViewpoints - 1) % config::kMaxVisitedViewpoints];
+  }
   // Visited viewpoints forgotten because the ring was full.
   std::uint32_t visitedOverflow() const { return visited_overflow_; }
   std::uint32_t unreachableCount() const { return unreachable_count_; }
 
  private:
   bool matches(const Viewpoint& a, const Viewpoint& b, float radius_m) const;
+  void remember(const Viewpoint& v);
 
   NbvParams params_{};
   bool has_choice_ = false;

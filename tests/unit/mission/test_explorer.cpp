@@ -290,3 +290,44 @@ TEST_CASE("MIS-10 MIS-11 camera viewpoints are approached along their heading; n
   CHECK(legs_checked >= 1);
   REQUIRE(g_explorer.riskMap().reachableKnown());
 }
+
+TEST_CASE("MIS-13 a viewpoint is marked reached only where the vehicle has been", "[mission]") {
+  // The block scene with one missed detection in five: the map keeps changing, so a kept
+  // target creeps from cycle to cycle. However it creeps, what the next-best view remembers as
+  // reached (and so tabu) is where the vehicle went: within the arrival tolerance of it.
+  GridConfigError ge;
+  REQUIRE(g_explorer.configure(wallSpec(), ge) == ExplorerError::ok);
+  const float allowed_m = g_explorer.tuning().los.position_tolerance_m + 0.05f;
+  Kinematic v;
+  v.nav.north_m = -5.0f;
+  v.nav.depth_m = 1.5f;
+  const Block block{6.0f, 8.0f, -8.0f, 8.0f};
+  SweepingSonar sonar;
+  ExplorerOutput out;
+  std::size_t visited_before = 0;
+  std::uint32_t given_up_before = 0;
+  int reached_checked = 0;
+  float worst_m = 0.0f;
+  for (int k = 0; k < 4000 && out.phase != ExplorerPhase::complete; ++k) {
+    const TimeUs now = k * 100000;
+    v.nav.time_us = now;
+    sonar.feed(g_explorer, v.nav, block, now, 5);
+    g_explorer.step(now, v.nav, 100, out);
+    const NextBestView& nbv = g_explorer.nextBestView();
+    if (nbv.visitedCount() != visited_before || nbv.unreachableCount() != given_up_before) {
+      const bool given_up = nbv.unreachableCount() != given_up_before;
+      visited_before = nbv.visitedCount();
+      given_up_before = nbv.unreachableCount();
+      REQUIRE(nbv.lastVisited() != nullptr);
+      if (!given_up) {
+        const float d = (nbv.lastVisited()->position_ne - Vec2f(v.nav.north_m, v.nav.east_m)).norm();
+        worst_m = std::max(worst_m, d);
+        ++reached_checked;
+      }
+    }
+    v.apply(out, 0.1f);
+  }
+  INFO("reached " << reached_checked << ", worst distance to the marked viewpoint " << worst_m << " m");
+  CHECK(reached_checked >= 3);
+  CHECK(worst_m <= allowed_m);
+}

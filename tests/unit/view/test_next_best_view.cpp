@@ -109,7 +109,7 @@ TEST_CASE("VIEW-B03 the chosen viewpoint is kept until reached or invalidated (n
   CHECK_FALSE(r.kept);
   CHECK(r.viewpoint.position_ne.y() == Approx(1.2f));
   // Reached: the next select chooses afresh and a reached viewpoint is not chosen again.
-  nbv.markReached();
+  nbv.markReached(nbv.current());
   CHECK_FALSE(nbv.hasChoice());
   r = nbv.select(drifted, set, g_objects);
   REQUIRE(r.status == NbvStatus::chosen);
@@ -134,7 +134,7 @@ TEST_CASE("VIEW-B04 the structure being inspected is finished before moving to t
   NextBestView nbv;
   NbvResult r = nbv.select(Pose2{Vec2f(0, 0), 0.0f}, set, g_objects);
   REQUIRE(r.index == 0);
-  nbv.markReached();
+  nbv.markReached(nbv.current());
   // At viewpoint 0, B's viewpoint (5.8 m) is cheaper than A's other one (9 m + turn), but A is
   // finished first.
   const Pose2 at0{Vec2f(3, 3), 0.0f};
@@ -142,12 +142,12 @@ TEST_CASE("VIEW-B04 the structure being inspected is finished before moving to t
   r = nbv.select(at0, set, g_objects);
   CHECK(r.index == 1);
   CHECK_FALSE(r.switched_structure);
-  nbv.markReached();
+  nbv.markReached(nbv.current());
   // A has nothing left: move on to B.
   r = nbv.select(Pose2{Vec2f(3, 12), 0.0f}, set, g_objects);
   CHECK(r.index == 2);
   CHECK(r.switched_structure);
-  nbv.markReached();
+  nbv.markReached(nbv.current());
   CHECK(nbv.select(Pose2{Vec2f(8, 6), 0.0f}, set, g_objects).status == NbvStatus::complete);
 }
 
@@ -177,7 +177,7 @@ TEST_CASE("VIEW-B06 the structure is followed across refreshes by its anchor cel
   set.push_back(makeVp(3, 3, 0, g_objects.structureOf(kCellA), kCellA));
   NextBestView nbv;
   REQUIRE(nbv.select(Pose2{Vec2f(0, 0), 0.0f}, set, g_objects).index == 0);
-  nbv.markReached();
+  nbv.markReached(nbv.current());
   // A new structure appears south-west of both in scan order: ids shift by one.
   paintRect(g_grid, 1, 1, 3, 3, CellLabel::occupied);
   REQUIRE(g_objects.refresh(g_grid) == ObjectMapStatus::ok);
@@ -213,7 +213,7 @@ TEST_CASE("VIEW-B07 complete when nothing is left; parameters are checked",
     one.clear();
     one.push_back(makeVp(static_cast<float>(3 * k), 0, 0, 0, kCellA));
     REQUIRE(nbv.select(Pose2{}, one, g_objects).status == NbvStatus::chosen);
-    nbv.markReached();
+    nbv.markReached(nbv.current());
   }
   CHECK(nbv.visitedCount() == config::kMaxVisitedViewpoints);
   CHECK(nbv.visitedOverflow() == 3);

@@ -511,7 +511,7 @@ TEST_CASE("VIEW-V13 steady-state refresh, generate and select do not allocate",
       os = g_objects.refresh(g_grid);
       gs = g_gen.generate(g_grid, g_objects, g_set);
       r = nbv.select(Pose2{Vec2f(10.0f, 10.0f), 0.3f}, g_set, g_objects);
-      if (cycle == 1) nbv.markReached();
+      if (cycle == 1) nbv.markReached(nbv.current());
     }
   });
   CHECK(os == ObjectMapStatus::ok);
