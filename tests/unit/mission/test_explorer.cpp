@@ -99,6 +99,37 @@ struct SweepingSonar {
   }
 };
 
+// The block scene every closed-loop test here uses: the explorer configured on wallSpec(), the
+// vehicle 5 m south of a 2 m x 16 m block, the sweeping sonar. tick(k) runs one 100 ms step:
+// sonar beams (one in `miss_every` missed, 0: none), the explorer with `iterations` planner
+// iterations, then the vehicle follows the output.
+struct BlockScene {
+  Kinematic v;
+  Block block{6.0f, 8.0f, -8.0f, 8.0f};
+  SweepingSonar sonar;
+  ExplorerOutput out;
+  BlockScene() {
+    GridConfigError ge;
+    REQUIRE(g_explorer.configure(wallSpec(), ge) == ExplorerError::ok);
+    v.nav.north_m = -5.0f;
+    v.nav.east_m = 0.0f;
+    v.nav.depth_m = 1.5f;
+  }
+  static TimeUs timeOf(int k) { return static_cast<TimeUs>(k) * 100000; }
+  void sense(int k, int miss_every = 0) {
+    v.nav.time_us = timeOf(k);
+    sonar.feed(g_explorer, v.nav, block, timeOf(k), miss_every);
+  }
+  void decide(int k, std::uint32_t iterations) { g_explorer.step(timeOf(k), v.nav, iterations, out); }
+  void move() { v.apply(out, 0.1f); }
+  void tick(int k, std::uint32_t iterations, int miss_every = 0) {
+    sense(k, miss_every);
+    decide(k, iterations);
+    move();
+  }
+  Vec2f position() const { return Vec2f(v.nav.north_m, v.nav.east_m); }
+};
+
 }  // namespace
 
 TEST_CASE("MIS-01 a bad mission spec is refused with a reason", "[mission]") {
@@ -125,26 +156,16 @@ TEST_CASE("MIS-01 a bad mission spec is refused with a reason", "[mission]") {
 
 TEST_CASE("MIS-02 MIS-03 block scene: scan, choose a viewpoint, fly to it, bounded outputs, no heap",
           "[mission]") {
-  GridConfigError ge;
-  REQUIRE(g_explorer.configure(wallSpec(), ge) == ExplorerError::ok);
-  Kinematic v;
-  v.nav.north_m = -5.0f;
-  v.nav.east_m = 0.0f;
-  v.nav.depth_m = 1.5f;
-  const Block block{6.0f, 8.0f, -8.0f, 8.0f};
-  const TimeUs tick_us = 100000;
-  SweepingSonar sonar;
+  BlockScene scene;
+  const ExplorerOutput& out = scene.out;
   bool saw_target = false;
   bool moved = false;
-  ExplorerOutput out;
   std::uint64_t allocations = 0;
   float min_wall_gap = 1e9f;
   for (int k = 0; k < 3000; ++k) {
-    const TimeUs now = k * tick_us;
-    v.nav.time_us = now;
     const test::AllocationGuard guard;
-    sonar.feed(g_explorer, v.nav, block, now);  // ~30 beams/s
-    g_explorer.step(now, v.nav, 100, out);
+    scene.sense(k);  // ~30 beams/s
+    scene.decide(k, 100);
     if (k > 50) allocations += guard.allocations();  // steady state
     REQUIRE(out.surge_mps >= 0.0f);
     REQUIRE(out.surge_mps <= 0.4f + 1e-6f);
@@ -152,15 +173,15 @@ TEST_CASE("MIS-02 MIS-03 block scene: scan, choose a viewpoint, fly to it, bound
     REQUIRE(out.depth_m == Approx(1.5f));
     if (out.has_target && out.phase == ExplorerPhase::inspecting) saw_target = true;
     if (out.surge_mps > 0.05f) moved = true;
-    min_wall_gap = std::min(min_wall_gap, block.distance(Vec2f(v.nav.north_m, v.nav.east_m)));
-    v.apply(out, 0.1f);
+    min_wall_gap = std::min(min_wall_gap, scene.block.distance(scene.position()));
+    scene.move();
   }
   const ExplorerCounters& c = g_explorer.counters();
   INFO("chosen " << c.targets_chosen << " reached " << c.targets_reached << " unreachable "
                  << c.targets_unreachable << " flown " << c.paths_flown << " invalidated "
                  << c.paths_invalidated << " escapes " << c.start_escapes << " planner errors "
                  << c.planner_errors << " viewpoints " << g_explorer.viewpoints().size()
-                 << " pos " << v.nav.north_m << "," << v.nav.east_m);
+                 << " pos " << scene.v.nav.north_m << "," << scene.v.nav.east_m);
   REQUIRE(allocations == 0);
   REQUIRE(saw_target);
   REQUIRE(moved);
@@ -220,22 +241,9 @@ TEST_CASE("MIS-08 a starved planner only plans slower: the viewpoint is not give
   // One iteration per tick (a computer far too busy): min_plan_iterations (300) take 30 s of
   // mission time, longer than any sensible time budget. The give-up rule counts iterations, so
   // the first viewpoint is still reached by a planned path, not abandoned.
-  GridConfigError ge;
-  REQUIRE(g_explorer.configure(wallSpec(), ge) == ExplorerError::ok);
+  BlockScene scene;
   REQUIRE(g_explorer.tuning().min_plan_iterations * 100000ull > 20000000ull);
-  Kinematic v;
-  v.nav.north_m = -5.0f;
-  v.nav.depth_m = 1.5f;
-  const Block block{6.0f, 8.0f, -8.0f, 8.0f};
-  SweepingSonar sonar;
-  ExplorerOutput out;
-  for (int k = 0; k < 2000 && g_explorer.counters().paths_flown == 0; ++k) {
-    const TimeUs now = k * 100000;
-    v.nav.time_us = now;
-    sonar.feed(g_explorer, v.nav, block, now);
-    g_explorer.step(now, v.nav, 1, out);
-    v.apply(out, 0.1f);
-  }
+  for (int k = 0; k < 2000 && g_explorer.counters().paths_flown == 0; ++k) scene.tick(k, 1);
   const ExplorerCounters& c = g_explorer.counters();
   INFO("chosen " << c.targets_chosen << " unreachable " << c.targets_unreachable);
   REQUIRE(c.paths_flown == 1);
@@ -246,24 +254,14 @@ TEST_CASE("MIS-10 MIS-11 camera viewpoints are approached along their heading; n
           "[mission]") {
   // The block scene with a sonar that misses one detection in four: missed beams pass through
   // the block and mark water behind its walls.
-  GridConfigError ge;
-  REQUIRE(g_explorer.configure(wallSpec(), ge) == ExplorerError::ok);
+  BlockScene scene;
+  const ExplorerOutput& out = scene.out;
   const float leg_m = g_explorer.tuning().camera_approach_leg_m;
   REQUIRE(leg_m > 0.0f);
-  Kinematic v;
-  v.nav.north_m = -5.0f;
-  v.nav.depth_m = 1.5f;
-  const Block block{6.0f, 8.0f, -8.0f, 8.0f};
-  SweepingSonar sonar;
-  ExplorerOutput out;
   int legs_checked = 0, unreachable_kept = 0;
   std::uint64_t flown_before = 0;
   for (int k = 0; k < 3000; ++k) {
-    const TimeUs now = k * 100000;
-    v.nav.time_us = now;
-    sonar.feed(g_explorer, v.nav, block, now, 4);  // a missed detection "sees" through the block
-    g_explorer.step(now, v.nav, 100, out);
-    v.apply(out, 0.1f);
+    scene.tick(k, 100, 4);  // a missed detection "sees" through the block
     // MIS-11: every viewpoint offered to the next-best-view choice is reachable on the map.
     for (const Viewpoint& vp : g_explorer.viewpoints()) {
       if (!g_explorer.riskMap().reachable(vp.position_ne)) ++unreachable_kept;
@@ -295,24 +293,15 @@ TEST_CASE("MIS-13 a viewpoint is marked reached only where the vehicle has been"
   // The block scene with one missed detection in five: the map keeps changing, so a kept
   // target creeps from cycle to cycle. However it creeps, what the next-best view remembers as
   // reached (and so tabu) is where the vehicle went: within the arrival tolerance of it.
-  GridConfigError ge;
-  REQUIRE(g_explorer.configure(wallSpec(), ge) == ExplorerError::ok);
+  BlockScene scene;
   const float allowed_m = g_explorer.tuning().los.position_tolerance_m + 0.05f;
-  Kinematic v;
-  v.nav.north_m = -5.0f;
-  v.nav.depth_m = 1.5f;
-  const Block block{6.0f, 8.0f, -8.0f, 8.0f};
-  SweepingSonar sonar;
-  ExplorerOutput out;
   std::size_t visited_before = 0;
   std::uint32_t given_up_before = 0;
   int reached_checked = 0;
   float worst_m = 0.0f;
-  for (int k = 0; k < 4000 && out.phase != ExplorerPhase::complete; ++k) {
-    const TimeUs now = k * 100000;
-    v.nav.time_us = now;
-    sonar.feed(g_explorer, v.nav, block, now, 5);
-    g_explorer.step(now, v.nav, 100, out);
+  for (int k = 0; k < 4000 && scene.out.phase != ExplorerPhase::complete; ++k) {
+    scene.sense(k, 5);
+    scene.decide(k, 100);
     const NextBestView& nbv = g_explorer.nextBestView();
     if (nbv.visitedCount() != visited_before || nbv.unreachableCount() != given_up_before) {
       const bool given_up = nbv.unreachableCount() != given_up_before;
@@ -320,12 +309,12 @@ TEST_CASE("MIS-13 a viewpoint is marked reached only where the vehicle has been"
       given_up_before = nbv.unreachableCount();
       REQUIRE(nbv.lastVisited() != nullptr);
       if (!given_up) {
-        const float d = (nbv.lastVisited()->position_ne - Vec2f(v.nav.north_m, v.nav.east_m)).norm();
+        const float d = (nbv.lastVisited()->position_ne - scene.position()).norm();
         worst_m = std::max(worst_m, d);
         ++reached_checked;
       }
     }
-    v.apply(out, 0.1f);
+    scene.move();
   }
   INFO("reached " << reached_checked << ", worst distance to the marked viewpoint " << worst_m << " m");
   CHECK(reached_checked >= 3);
