@@ -32,15 +32,11 @@
 #include "firmware/core/map/ray_trace.hpp"
 #include "firmware/support/heap_monitor.hpp"
 #include "host/bench/bench_registry.hpp"
+#include "host/common/thread_cpu_time.hpp"
 
 namespace {
 
-// CPU time of the calling thread: a shared machine's other load does not count against a run.
-double cpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
+using uvp::host::threadCpuSeconds;
 
 struct Circle {
   uvp::Vec2f centre_ne;
@@ -149,12 +145,12 @@ void runMap(const uvp::bench::Options& opt, nlohmann::json& out) {
       std::uint64_t n = 0;
       const std::uint64_t cells0 = g_mapper.counters().cells_traversed;
       const std::uint64_t allocs0 = uvp::heap::totalAllocations();
-      const double t0 = cpuSeconds();
+      const double t0 = threadCpuSeconds();
       double dt = 0.0;
       do {
         for (const uvp::Beam& b : beams) (void)g_mapper.integrateBeam(b);
         n += beams.size();
-        dt = cpuSeconds() - t0;
+        dt = threadCpuSeconds() - t0;
       } while (dt < round_s);
       allocs += uvp::heap::totalAllocations() - allocs0;
       const std::uint64_t cells = g_mapper.counters().cells_traversed - cells0;
@@ -168,12 +164,12 @@ void runMap(const uvp::bench::Options& opt, nlohmann::json& out) {
     {  // (a') our grid from the projected beams: the same input as OctoMap's (like for like)
       std::uint64_t n = 0;
       const std::uint64_t allocs0 = uvp::heap::totalAllocations();
-      const double t0 = cpuSeconds();
+      const double t0 = threadCpuSeconds();
       double dt = 0.0;
       do {
         for (const uvp::ProjectedBeam& pb : projected) (void)g_mapper.integrateProjected(pb);
         n += projected.size();
-        dt = cpuSeconds() - t0;
+        dt = threadCpuSeconds() - t0;
       } while (dt < round_s);
       allocs += uvp::heap::totalAllocations() - allocs0;
       projected_best = std::max(projected_best, static_cast<double>(n) / dt);
@@ -184,13 +180,13 @@ void runMap(const uvp::bench::Options& opt, nlohmann::json& out) {
         last_visited = idx;
         return true;
       };
-      const double t0 = cpuSeconds();
+      const double t0 = threadCpuSeconds();
       double dt = 0.0;
       do {
         for (const Seg& sg : segs) {
           cells += static_cast<std::uint64_t>(uvp::traceSegment(geo, sg.origin, sg.reach, visit).cells);
         }
-        dt = cpuSeconds() - t0;
+        dt = threadCpuSeconds() - t0;
       } while (dt < round_s);
       if (static_cast<double>(cells) / dt > trace_best) {
         trace_best = static_cast<double>(cells) / dt;
@@ -202,23 +198,23 @@ void runMap(const uvp::bench::Options& opt, nlohmann::json& out) {
       (void)f2.configure(params.sonar, params.filter, params.mission_depth_m);
       uvp::ProjectedBeam pb;
       float acc = 0.0f;
-      double t0 = cpuSeconds();
+      double t0 = threadCpuSeconds();
       for (const uvp::Beam& b : beams) {
         (void)f2.apply(b, pb);
         acc += pb.reach_ne.x();
       }
-      const double f_ns = 1e9 * (cpuSeconds() - t0) / static_cast<double>(beams.size());
+      const double f_ns = 1e9 * (threadCpuSeconds() - t0) / static_cast<double>(beams.size());
       std::int64_t acc2 = 0;
-      t0 = cpuSeconds();
+      t0 = threadCpuSeconds();
       for (const Seg& sg : segs) acc2 += uvp::planSegment(geo, sg.origin, sg.reach).diff;
-      const double p_ns = 1e9 * (cpuSeconds() - t0) / static_cast<double>(segs.size());
+      const double p_ns = 1e9 * (threadCpuSeconds() - t0) / static_cast<double>(segs.size());
       if (round == 0 || f_ns < filter_ns) filter_ns = f_ns;
       if (round == 0 || p_ns < plan_ns) plan_ns = p_ns;
       if (acc == 1.5f && acc2 == 7) last_visited = 0;  // keep the loops
     }
     {  // (c) OctoMap insertRay, same resolution, same end points
       std::uint64_t n = 0;
-      const double t0 = cpuSeconds();
+      const double t0 = threadCpuSeconds();
       double dt = 0.0;
       do {
         for (int i = 0; i < 256; ++i) {
@@ -234,7 +230,7 @@ void runMap(const uvp::bench::Options& opt, nlohmann::json& out) {
           }
         }
         n += 256;
-        dt = cpuSeconds() - t0;
+        dt = threadCpuSeconds() - t0;
       } while (dt < round_s);
       octo_beams += n;
       octo_best = std::max(octo_best, static_cast<double>(n) / dt);

@@ -44,27 +44,15 @@
 
 #include "firmware/core/plan/risk_map.hpp"
 #include "firmware/core/plan/rrt_star.hpp"
+#include "host/common/thread_cpu_time.hpp"
 #include "host/plancheck/problems.hpp"
 
 namespace ob = ompl::base;
 namespace og = ompl::geometric;
 using uvp::Vec2f;
-// Planning time is the calling thread's CPU time: on a shared machine (CI, a Monte Carlo on the
-// other core) another process's load then counts against neither planner, and both are timed
-// the same way in the same run. The run's total stays wall time.
-struct ThreadCpuClock {
-  using duration = std::chrono::nanoseconds;
-  using rep = duration::rep;
-  using period = duration::period;
-  using time_point = std::chrono::time_point<ThreadCpuClock>;
-  static constexpr bool is_steady = true;
-  static time_point now() {
-    timespec ts{};
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-    return time_point(duration(static_cast<rep>(ts.tv_sec) * 1000000000 + ts.tv_nsec));
-  }
-};
-using Clock = ThreadCpuClock;
+// Planning time is the calling thread's CPU time: both planners are timed the same way in the
+// same run, and another process's load counts against neither. The run's total stays wall time.
+using Clock = uvp::host::ThreadCpuClock;
 using WallClock = std::chrono::steady_clock;
 
 namespace {

@@ -7,17 +7,12 @@
 #include <ctime>
 
 #include "firmware/support/heap_monitor.hpp"
+#include "host/common/thread_cpu_time.hpp"
 #include "host/sim/camera.hpp"
 #include "host/sim/sonar.hpp"
 #include "host/sim/vehicle.hpp"
 
 namespace uvp::sim {
-
-double threadCpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 double defaultMaxTime(const World& w) {
   const double area = w.area_size_ne.x() * w.area_size_ne.y();
@@ -116,9 +111,9 @@ RunResult MissionRunner::run(Autonomy& autonomy) {
       batch.servo.sector_commanded = sonar.commanded();
       const std::uint64_t a0 = heap::threadAllocations();
       const auto w0 = std::chrono::steady_clock::now();
-      const double cpu0 = threadCpuSeconds();
+      const double cpu0 = host::threadCpuSeconds();
       autonomy.step(t, batch, cmd);
-      const double cpu1 = threadCpuSeconds();
+      const double cpu1 = host::threadCpuSeconds();
       const auto w1 = std::chrono::steady_clock::now();
       step_allocs += heap::threadAllocations() - a0;
       step_wall_us.push_back(static_cast<std::uint32_t>(
