@@ -933,8 +933,17 @@ int main(int argc, char** argv) {
     if (s.peer.inbox().heartbeats > 0) t_hb = s.clock.nowUs();
   }
   s.next = s.clock.nowUs();
-  check(t_hb != 0 && t_hb - t_spawn <= 1000000,
-        "first heartbeat within 1 s of start (" + std::to_string((t_hb - t_spawn) / 1000) + " ms)");
+  // Two figures: the firmware's own uptime in its first heartbeat shows that it goes out on the
+  // first control tick, before any command (uptime counts from the end of FlightApp::init; the
+  // start-up in between is memory locking and the first tick). The wall time from the spawn
+  // adds the process start in the guest (exec, dynamic linking, page faults: 0.3-0.9 s on an
+  // idle host, up to 1.6 s seen with the other core busy) and only has to rule out a hang.
+  const std::uint32_t first_uptime_ms = s.peer.inbox().last_heartbeat.uptime_ms;
+  check(t_hb != 0 && first_uptime_ms <= 500,
+        "first heartbeat on the first tick (uptime " + std::to_string(first_uptime_ms) + " ms)");
+  check(t_hb != 0 && t_hb - t_spawn <= 3000000,
+        "first heartbeat within 3 s of the spawn (" + std::to_string((t_hb - t_spawn) / 1000) +
+            " ms)");
   check(s.peer.inbox().last_heartbeat.state == proto::FirmwareState::idle, "state idle at start");
   s.run(1200000);  // head healthy (servo recovery hold), nav flowing
 
