@@ -18,6 +18,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 
 #include "firmware/core/common/geometry.hpp"
@@ -92,5 +93,68 @@ class BeamFilter {
   float mission_depth_m_ = 1.5f;
   std::array<std::uint32_t, kBeamVerdictCount> counts_{};  // saturating
 };
+
+// Inline: called once per beam on the map's hot path (MAP-15).
+inline BeamVerdict BeamFilter::classify(const Beam& b) const {
+  const NavState& p = b.pose;
+  if (!std::isfinite(p.north_m) || !std::isfinite(p.east_m) || !std::isfinite(p.depth_m) ||
+      !std::isfinite(p.yaw_rad) || !std::isfinite(p.roll_rad) || !std::isfinite(p.pitch_rad) ||
+      !std::isfinite(b.head_bearing_rad) || (b.detected && !std::isfinite(b.range_m))) {
+    return BeamVerdict::non_finite;
+  }
+  if (p.depth_m < params_.surface_depth_m) return BeamVerdict::too_shallow;
+  if (std::fabs(p.depth_m - mission_depth_m_) > params_.depth_tolerance_m) {
+    return BeamVerdict::off_depth;
+  }
+  if (std::fabs(p.roll_rad) > params_.max_roll_rad) return BeamVerdict::roll_exceeded;
+  if (std::fabs(p.pitch_rad) > params_.max_pitch_rad) return BeamVerdict::pitch_exceeded;
+  if (b.detected) {
+    if (b.range_m < sonar_.min_range_m + params_.min_range_margin_m) {
+      return BeamVerdict::near_min_range;
+    }
+    if (b.range_m > sonar_.max_range_m - params_.max_range_margin_m) {
+      return BeamVerdict::near_max_range;
+    }
+  }
+  return BeamVerdict::accepted;
+}
+
+namespace {
+// sin and cos of an attitude angle with |x| < pi/2: classify() has refused larger roll and pitch,
+// and configure() keeps both limits inside (0, 90) degrees. Taylor series to x^11 and x^12: at
+// most 2.1e-7 from double precision at pi/2, below 1e-8 within the default 10 degree limits, and
+// no libm call (two of a beam's four sine-cosine pairs; MAP-15).
+inline void attitudeSinCos(float x, float& s, float& c) {
+  const float z = x * x;
+  s = x * (1.0f + z * (-1.0f / 6.0f + z * (1.0f / 120.0f + z * (-1.0f / 5040.0f +
+                  z * (1.0f / 362880.0f + z * (-1.0f / 39916800.0f))))));
+  c = 1.0f + z * (-0.5f + z * (1.0f / 24.0f + z * (-1.0f / 720.0f + z * (1.0f / 40320.0f +
+                  z * (-1.0f / 3628800.0f + z * (1.0f / 479001600.0f))))));
+}
+}  // namespace
+
+inline BeamVerdict BeamFilter::apply(const Beam& b, ProjectedBeam& out) {
+  const BeamVerdict v = classify(b);
+  std::uint32_t& c = counts_[static_cast<std::size_t>(v)];
+  if (c != UINT32_MAX) ++c;
+  if (v != BeamVerdict::accepted) return v;
+
+  // Body beam direction d = (cos h, sin h, 0); NED = Rz(yaw) * Ry(pitch) * Rx(roll) * d.
+  const float ch = std::cos(b.head_bearing_rad), sh = std::sin(b.head_bearing_rad);
+  float cr = 1.0f, sr = 0.0f, cp = 1.0f, sp = 0.0f;
+  attitudeSinCos(b.pose.roll_rad, sr, cr);
+  attitudeSinCos(b.pose.pitch_rad, sp, cp);
+  const float cy = std::cos(b.pose.yaw_rad), sy = std::sin(b.pose.yaw_rad);
+  const float vx = ch, vy = sh * cr, vz = sh * sr;          // after roll
+  const float wx = vx * cp + vz * sp, wy = vy;              // after pitch (x, y only)
+  const Vec2f dir_ne(wx * cy - wy * sy, wx * sy + wy * cy);  // after yaw: horizontal part
+
+  out.origin_ne = Vec2f(b.pose.north_m, b.pose.east_m);
+  out.detected = b.detected;
+  out.reach_ne = out.origin_ne + sonar_.max_range_m * dir_ne;
+  out.hit_ne = b.detected ? Vec2f(out.origin_ne + b.range_m * dir_ne) : out.reach_ne;
+  out.hit_fraction = b.detected ? b.range_m / sonar_.max_range_m : 1.0f;
+  return v;
+}
 
 }  // namespace uvp
