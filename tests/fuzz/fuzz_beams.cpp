@@ -8,7 +8,9 @@
 // (bit 0 of the op byte clear) or a camera frame.
 // Invariants after every operation, over every cell of the grid:
 //   - the stored label equals OccupancyMapper::computeLabel (labels never go stale, also for the
-//     neighbours whose occplane status depends on a cell that turned empty or back);
+//     neighbours whose occplane status depends on a cell that turned empty or back): checked
+//     for the cells that changed and their neighbours, which is exact (see checkCells), and
+//     for all cells at the start and the end of the input;
 //   - counters only grow (saturating) and flags are never cleared;
 //   - a rejected or not-configured beam changes nothing; camera results add up
 //     (visible + hidden == obstacles in footprint, newly viewed <= visible);
@@ -50,26 +52,53 @@ NavState fuzzPose(fuzz::Reader& in, const GridGeometry& geo, float depth_m) {
 }
 
 void snapshot(std::int32_t n) {
-  for (std::int32_t i = 0; i < n; ++i) g_before[i] = g_grid.cell(i);
+  std::memcpy(g_before, &g_grid.cell(0), static_cast<std::size_t>(n) * sizeof(Cell));
 }
 
-void checkCells(const OccupancyMapper& m, bool changes_allowed) {
+void checkLabel(const OccupancyMapper& m, const GridGeometry& geo, const CellCoord& c) {
+  if (!geo.inBounds(c)) return;
+  const Cell& k = g_grid.cell(c);
+  UVP_FUZZ_CHECK(static_cast<int>(k.label) < kCellLabelCount);
+  UVP_FUZZ_CHECK(m.computeLabel(c) == k.label);
+}
+
+// Every cell against its state before the operation, and every label against computeLabel.
+// The label check is exact but incremental: computeLabel(c) reads c and its four neighbours
+// only, and every label agreed before the operation (checked after the previous one, or in
+// full at the start), so only a changed cell or a neighbour of one can disagree now. The harness
+// itself is not instrumented for coverage: its loops would only slow the search down.
+__attribute__((no_sanitize("coverage"))) void checkCells(const OccupancyMapper& m,
+                                                        bool changes_allowed) {
   const GridGeometry& geo = g_grid.geometry();
   const std::int32_t n = geo.cellCount();
+  const Cell* const cells = &g_grid.cell(0);
+  if (std::memcmp(cells, g_before, static_cast<std::size_t>(n) * sizeof(Cell)) == 0) return;
   for (std::int32_t i = 0; i < n; ++i) {
-    const Cell& k = g_grid.cell(i);
+    const Cell& k = cells[i];
     const Cell& b = g_before[i];
+    if (k.empty_count == b.empty_count && k.occupied_count == b.occupied_count &&
+        k.flags == b.flags && k.label == b.label) {
+      continue;
+    }
+    UVP_FUZZ_CHECK(changes_allowed);
     UVP_FUZZ_CHECK(k.empty_count >= b.empty_count);
     UVP_FUZZ_CHECK(k.occupied_count >= b.occupied_count);
     UVP_FUZZ_CHECK((k.flags & b.flags) == b.flags);
-    if (!changes_allowed) {
-      UVP_FUZZ_CHECK(std::memcmp(&k, &b, sizeof(Cell)) == 0);
-    }
-    if (m.configured()) {
-      UVP_FUZZ_CHECK(static_cast<int>(k.label) < kCellLabelCount);
-      UVP_FUZZ_CHECK(m.computeLabel(geo.coordOf(i)) == k.label);
-    }
+    if (!m.configured()) continue;
+    const CellCoord c = geo.coordOf(i);
+    checkLabel(m, geo, c);
+    checkLabel(m, geo, CellCoord{c.north + 1, c.east});
+    checkLabel(m, geo, CellCoord{c.north - 1, c.east});
+    checkLabel(m, geo, CellCoord{c.north, c.east + 1});
+    checkLabel(m, geo, CellCoord{c.north, c.east - 1});
   }
+}
+
+// Every label against computeLabel (at the start and at the end of an input).
+__attribute__((no_sanitize("coverage"))) void checkAllLabels(const OccupancyMapper& m) {
+  if (!m.configured()) return;
+  const GridGeometry& geo = g_grid.geometry();
+  for (std::int32_t i = 0; i < geo.cellCount(); ++i) checkLabel(m, geo, geo.coordOf(i));
 }
 
 }  // namespace
@@ -131,6 +160,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
 
   const std::int32_t n = geo.cellCount();
+  checkAllLabels(*m);
   snapshot(n);
   std::uint64_t beams = 0;
   for (int op = 0; op < 48 && !in.empty(); ++op) {
@@ -180,6 +210,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     snapshot(n);
   }
+  checkAllLabels(*m);
   if (fuzz::debugEnabled()) {
     const MapperCounters& c = m->counters();
     std::fprintf(stderr,
