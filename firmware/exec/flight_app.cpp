@@ -296,11 +296,18 @@ void FlightApp::supervise(TimeUs now_us) {
 }
 
 void FlightApp::feedBeams() {
-  const std::int32_t budget = config_.beams_per_tick;
-  Beam b;
-  for (std::int32_t i = 0; i < budget && beams_.pop(b); ++i) {
-    core_.addBeam(b);
-    ++counters_.beams_integrated;
+  // In batches (the core integrates a batch faster than the same beams one by one).
+  constexpr std::int32_t kBatch = 16;
+  Beam batch[kBatch];
+  std::int32_t left = config_.beams_per_tick;
+  while (left > 0) {  // bound: beams_per_tick / kBatch + 1 batches
+    std::int32_t n = 0;
+    while (n < kBatch && n < left && beams_.pop(batch[n])) ++n;
+    if (n == 0) break;
+    core_.addBeams(batch, static_cast<std::size_t>(n));
+    counters_.beams_integrated += static_cast<std::uint32_t>(n);
+    left -= n;
+    if (n < kBatch) break;  // the ring is empty
   }
   counters_.beams_overwritten = static_cast<std::uint32_t>(beams_.overwrittenCount());
 }

@@ -148,7 +148,7 @@ void runMap(const uvp::bench::Options& opt, nlohmann::json& out) {
       const double t0 = threadCpuSeconds();
       double dt = 0.0;
       do {
-        for (const uvp::Beam& b : beams) (void)g_mapper.integrateBeam(b);
+        (void)g_mapper.integrateBeams(beams.data(), beams.size());
         n += beams.size();
         dt = threadCpuSeconds() - t0;
       } while (dt < round_s);

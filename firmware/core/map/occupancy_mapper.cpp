@@ -115,18 +115,44 @@ void OccupancyMapper::relabel(const CellCoord& c) {
   if ((old_label == CellLabel::empty) != (l == CellLabel::empty)) relabelNeighbours(c);
 }
 
-IntegrateResult OccupancyMapper::integrateBeam(const Beam& beam) {
-  IntegrateResult r;
+bool OccupancyMapper::filterBeam(const Beam& beam, ProjectedBeam& pb, IntegrateResult& r) {
+  r = IntegrateResult{};
   bump(counters_.beams_in);
-  if (grid_ == nullptr) return r;
-  ProjectedBeam pb;
+  if (grid_ == nullptr) return false;
   r.verdict = filter_.apply(beam, pb);
   if (r.verdict != BeamVerdict::accepted) {
     r.status = IntegrateStatus::rejected;
     bump(counters_.beams_rejected);
-    return r;
+    return false;
   }
+  return true;
+}
+
+IntegrateResult OccupancyMapper::integrateBeam(const Beam& beam) {
+  IntegrateResult r;
+  ProjectedBeam pb;
+  if (!filterBeam(beam, pb, r)) return r;
   return integrateProjected(pb);
+}
+
+std::size_t OccupancyMapper::integrateBeams(const Beam* beams, std::size_t count) {
+  if (beams == nullptr || count == 0) return 0;
+  // Beam i + 1 is filtered and projected (the beam alone, never the grid) before beam i is
+  // traced, so the processor overlaps its trigonometry with beam i's walk. The grid sees the
+  // beams in their order: the end state is integrateBeam's, beam by beam.
+  ProjectedBeam pb[2];
+  IntegrateResult r[2];
+  bool accepted[2] = {false, false};
+  std::size_t integrated = 0;
+  accepted[0] = filterBeam(beams[0], pb[0], r[0]);
+  for (std::size_t i = 0; i < count; ++i) {  // bound: count
+    const std::size_t cur = i & 1U, next = cur ^ 1U;
+    if (i + 1 < count) accepted[next] = filterBeam(beams[i + 1], pb[next], r[next]);
+    if (accepted[cur] && integrateProjected(pb[cur]).status == IntegrateStatus::integrated) {
+      ++integrated;
+    }
+  }
+  return integrated;
 }
 
 IntegrateResult OccupancyMapper::integrateProjected(const ProjectedBeam& pb) {

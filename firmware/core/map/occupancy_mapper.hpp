@@ -125,6 +125,10 @@ class OccupancyMapper {
   // replay, and for the like-for-like comparison with OctoMap in uvp-bench). Not counted in
   // beams_in or the filter's counts. Same complexity as integrateBeam.
   IntegrateResult integrateProjected(const ProjectedBeam& pb);
+  // integrateBeam on beams[0..count) in order: the same end state and counters, faster (the
+  // filter and projection of the next beam overlap the walk of the current one). Returns how
+  // many were integrated. O(count * cells on a beam).
+  std::size_t integrateBeams(const Beam* beams, std::size_t count);
 
   // Marks the obstacle cells the camera sees from `pose`. O(F * L) with F the footprint cells
   // ((2 max_range / res + 2)^2 bounding square) and L the line-of-sight length in cells.
@@ -138,6 +142,9 @@ class OccupancyMapper {
   const MapperParams& params() const { return params_; }
 
  private:
+  // integrateBeam's first half: counts the beam, filters and projects it; false when it is not
+  // to be traced (r then holds the answer).
+  bool filterBeam(const Beam& beam, ProjectedBeam& pb, IntegrateResult& r);
   void relabel(const CellCoord& c);             // recompute c; neighbours if to/from empty
   void relabelNeighbours(const CellCoord& c);
   bool occupiedByTau(const Cell& k) const {

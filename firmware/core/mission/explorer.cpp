@@ -132,6 +132,12 @@ void Explorer::addBeam(const Beam& beam) {
   (void)mapper_.integrateBeam(beam);  // every outcome is counted by the mapper
 }
 
+void Explorer::addBeams(const Beam* beams, std::size_t count) {
+  if (!configured_ || beams == nullptr) return;
+  counters_.beams_added += count;
+  (void)mapper_.integrateBeams(beams, count);  // the same outcomes and counts as one by one
+}
+
 void Explorer::step(TimeUs now_us, const NavState& nav, std::uint32_t planner_iterations,
                     ExplorerOutput& out) {
   out = ExplorerOutput{};

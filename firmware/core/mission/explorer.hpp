@@ -9,6 +9,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 
 #include "firmware/core/common/geometry.hpp"
@@ -81,6 +82,10 @@ class MissionCore {
   virtual ExplorerError configure(const MissionSpec& spec, GridConfigError& grid_error) = 0;
   // Integrates one sonar beam (filter, ray trace, labels). O(max_range / resolution).
   virtual void addBeam(const Beam& beam) = 0;
+  // addBeam on beams[0..count) in order; a core may integrate them faster as one batch.
+  virtual void addBeams(const Beam* beams, std::size_t count) {
+    for (std::size_t i = 0; i < count; ++i) addBeam(beams[i]);
+  }
   // One control step at time `now_us` with the latest navigation state. Runs at most
   // `planner_iterations` RRT* iterations. Never fails; outputs are always bounded.
   virtual void step(TimeUs now_us, const NavState& nav, std::uint32_t planner_iterations,
@@ -163,6 +168,7 @@ class Explorer final : public MissionCore {
 
   ExplorerError configure(const MissionSpec& spec, GridConfigError& grid_error) override;
   void addBeam(const Beam& beam) override;
+  void addBeams(const Beam* beams, std::size_t count) override;  // OccupancyMapper::integrateBeams
   void step(TimeUs now_us, const NavState& nav, std::uint32_t planner_iterations,
             ExplorerOutput& out) override;
   const Grid& grid() const override { return grid_; }

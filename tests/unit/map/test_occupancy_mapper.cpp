@@ -324,9 +324,10 @@ TEST_CASE("MAP-12 steady-state beam integration does not allocate", "[map][alloc
   const Pose2 pose{Vec2f(10.0f, 10.0f), 0.3f};
   UVP_REQUIRE_NO_ALLOCATIONS({
     for (const Beam& b : beams) (void)m.integrateBeam(b);
+    (void)m.integrateBeams(beams, 512);  // the executive's batches
     for (int i = 0; i < 20; ++i) (void)m.markCameraFootprint(pose, CameraParams{});
   });
-  CHECK(m.counters().beams_integrated == 512);
+  CHECK(m.counters().beams_integrated == 1024);
   CHECK(m.counters().camera_frames == 20);
 }
 
@@ -477,4 +478,56 @@ TEST_CASE("MAP-06 integrateProjected is integrateBeam without the filter",
   CHECK(differ == 0);
   CHECK(rejected > 50);  // ranges near the limits: the filter did work on integrateBeam's side
   CHECK(m.counters().cells_traversed == other_mapper.counters().cells_traversed);
+}
+
+TEST_CASE("MAP-06 integrateBeams is integrateBeam beam by beam", "[map][labels][MAP-06]") {
+  static Grid other;
+  static OccupancyMapper other_mapper;
+  OccupancyMapper& m = freshMapper();
+  REQUIRE(other.configure(squareGeometry(20.0f)) == GridConfigError::ok);
+  REQUIRE(other_mapper.configure(defaultMapperParams(), other) == MapperConfigError::ok);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> pos(1.0f, 19.0f), ang(-3.14f, 3.14f), range(0.2f, 21.0f);
+  // Batches of every size from 1 to 40, rejected beams among them (ranges near the limits).
+  static Beam batch[40];
+  std::size_t integrated_batched = 0;
+  std::int32_t integrated_single = 0;
+  for (int round = 0; round < 120; ++round) {
+    const std::size_t n = 1 + static_cast<std::size_t>(round % 40);
+    for (std::size_t i = 0; i < n; ++i) {
+      batch[i] = levelBeam(pos(rng), pos(rng), ang(rng), (round + i) % 3 != 0, range(rng));
+      if (m.integrateBeam(batch[i]).status == IntegrateStatus::integrated) ++integrated_single;
+    }
+    integrated_batched += other_mapper.integrateBeams(batch, n);
+  }
+  std::int32_t differ = 0;
+  for (std::int32_t i = 0; i < other.geometry().cellCount(); ++i) {
+    const Cell& a = g_grid.cell(i);
+    const Cell& b = other.cell(i);
+    if (a.empty_count != b.empty_count || a.occupied_count != b.occupied_count ||
+        a.flags != b.flags || a.label != b.label) {
+      ++differ;
+    }
+  }
+  CHECK(differ == 0);
+  CHECK(integrated_batched == static_cast<std::size_t>(integrated_single));
+  const MapperCounters& a = m.counters();
+  const MapperCounters& b = other_mapper.counters();
+  CHECK(a.beams_in == b.beams_in);
+  CHECK(a.beams_integrated == b.beams_integrated);
+  CHECK(a.beams_rejected == b.beams_rejected);
+  CHECK(a.beams_rejected > 50);
+  CHECK(a.cells_traversed == b.cells_traversed);
+  CHECK(a.empty_updates == b.empty_updates);
+  CHECK(a.occupied_updates == b.occupied_updates);
+  CHECK(a.occluded_marks == b.occluded_marks);
+  CHECK(a.label_changes == b.label_changes);
+  CHECK(a.beams_stopped_at_surface == b.beams_stopped_at_surface);
+  for (std::size_t v = 0; v < kBeamVerdictCount; ++v) {
+    CHECK(m.filter().count(static_cast<BeamVerdict>(v)) ==
+          other_mapper.filter().count(static_cast<BeamVerdict>(v)));
+  }
+  CHECK(other_mapper.integrateBeams(nullptr, 3) == 0);
+  CHECK(other_mapper.integrateBeams(batch, 0) == 0);
+  CHECK(other_mapper.counters().beams_in == b.beams_in);
 }
