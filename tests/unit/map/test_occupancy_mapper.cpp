@@ -444,13 +444,40 @@ TEST_CASE("MAP-06 MAP-07 MAP-14 the mapper's fast paths equal a plain per-cell m
   }
 }
 
+namespace {
+// Cells whose counters, flags or label differ between two grids of the same geometry.
+std::int32_t cellsDiffering(const Grid& x, const Grid& y) {
+  std::int32_t differ = 0;
+  for (std::int32_t i = 0; i < x.geometry().cellCount(); ++i) {
+    const Cell& a = x.cell(i);
+    const Cell& b = y.cell(i);
+    if (a.empty_count != b.empty_count || a.occupied_count != b.occupied_count ||
+        a.flags != b.flags || a.label != b.label) {
+      ++differ;
+    }
+  }
+  return differ;
+}
+
+// A second grid and mapper configured like freshMapper()'s, to compare two ways in.
+struct SecondMapper {
+  Grid grid;
+  OccupancyMapper mapper;
+};
+SecondMapper& freshSecondMapper() {
+  static SecondMapper s;
+  REQUIRE(s.grid.configure(squareGeometry(20.0f)) == GridConfigError::ok);
+  REQUIRE(s.mapper.configure(defaultMapperParams(), s.grid) == MapperConfigError::ok);
+  return s;
+}
+}  // namespace
+
 TEST_CASE("MAP-06 integrateProjected is integrateBeam without the filter",
           "[map][labels][MAP-06]") {
-  static Grid other;
-  static OccupancyMapper other_mapper;
   OccupancyMapper& m = freshMapper();
-  REQUIRE(other.configure(squareGeometry(20.0f)) == GridConfigError::ok);
-  REQUIRE(other_mapper.configure(defaultMapperParams(), other) == MapperConfigError::ok);
+  SecondMapper& second = freshSecondMapper();
+  const Grid& other = second.grid;
+  OccupancyMapper& other_mapper = second.mapper;
   std::mt19937 rng(5);
   std::uniform_real_distribution<float> pos(1.0f, 19.0f), ang(-3.14f, 3.14f), range(0.2f, 21.0f);
   std::int32_t rejected = 0;
@@ -466,26 +493,16 @@ TEST_CASE("MAP-06 integrateProjected is integrateBeam without the filter",
     REQUIRE(f.apply(b, pb) == BeamVerdict::accepted);
     REQUIRE(other_mapper.integrateProjected(pb).status == IntegrateStatus::integrated);
   }
-  std::int32_t differ = 0;
-  for (std::int32_t i = 0; i < other.geometry().cellCount(); ++i) {
-    const Cell& a = g_grid.cell(i);
-    const Cell& b = other.cell(i);
-    if (a.empty_count != b.empty_count || a.occupied_count != b.occupied_count ||
-        a.flags != b.flags || a.label != b.label) {
-      ++differ;
-    }
-  }
-  CHECK(differ == 0);
+  CHECK(cellsDiffering(g_grid, other) == 0);
   CHECK(rejected > 50);  // ranges near the limits: the filter did work on integrateBeam's side
   CHECK(m.counters().cells_traversed == other_mapper.counters().cells_traversed);
 }
 
 TEST_CASE("MAP-06 integrateBeams is integrateBeam beam by beam", "[map][labels][MAP-06]") {
-  static Grid other;
-  static OccupancyMapper other_mapper;
   OccupancyMapper& m = freshMapper();
-  REQUIRE(other.configure(squareGeometry(20.0f)) == GridConfigError::ok);
-  REQUIRE(other_mapper.configure(defaultMapperParams(), other) == MapperConfigError::ok);
+  SecondMapper& second = freshSecondMapper();
+  const Grid& other = second.grid;
+  OccupancyMapper& other_mapper = second.mapper;
   std::mt19937 rng(11);
   std::uniform_real_distribution<float> pos(1.0f, 19.0f), ang(-3.14f, 3.14f), range(0.2f, 21.0f);
   // Batches of every size from 1 to 40, rejected beams among them (ranges near the limits).
@@ -500,16 +517,7 @@ TEST_CASE("MAP-06 integrateBeams is integrateBeam beam by beam", "[map][labels][
     }
     integrated_batched += other_mapper.integrateBeams(batch, n);
   }
-  std::int32_t differ = 0;
-  for (std::int32_t i = 0; i < other.geometry().cellCount(); ++i) {
-    const Cell& a = g_grid.cell(i);
-    const Cell& b = other.cell(i);
-    if (a.empty_count != b.empty_count || a.occupied_count != b.occupied_count ||
-        a.flags != b.flags || a.label != b.label) {
-      ++differ;
-    }
-  }
-  CHECK(differ == 0);
+  CHECK(cellsDiffering(g_grid, other) == 0);
   CHECK(integrated_batched == static_cast<std::size_t>(integrated_single));
   const MapperCounters& a = m.counters();
   const MapperCounters& b = other_mapper.counters();
