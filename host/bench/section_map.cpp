@@ -3,8 +3,9 @@
 // Scene: a 100 m x 100 m box at 0.5 m cells with a few round structures; the vehicle runs a
 // loop around them, the sonar head sweeps 120 deg in 1.8 deg steps at 20 m maximum range (the
 // paper's profiling sonar). Detections are exact intersections with the structures. Every beam
-// goes into (a) OccupancyMapper::integrateBeam (filter, projection, traversal, counters,
-// labels, occlusion) and (b) octomap::OcTree::insertRay at the same resolution, on one plane,
+// goes into (a) OccupancyMapper::integrateBeams, the executive's batch entry point (filter,
+// projection, traversal, counters, labels, occlusion; the same result as integrateBeam beam by
+// beam) and (b) octomap::OcTree::insertRay at the same resolution, on one plane,
 // with the same projected end points (OctoMap gets them precomputed: the comparison favours it).
 //
 // Keys:
