@@ -119,7 +119,7 @@ inline BeamVerdict BeamFilter::classify(const Beam& b) const {
   return BeamVerdict::accepted;
 }
 
-namespace {
+namespace detail {
 // sin and cos of an attitude angle with |x| < pi/2: classify() has refused larger roll and pitch,
 // and configure() keeps both limits inside (0, 90) degrees. Taylor series to x^11 and x^12: at
 // most 2.1e-7 from double precision at pi/2, below 1e-8 within the default 10 degree limits, and
@@ -131,7 +131,7 @@ inline void attitudeSinCos(float x, float& s, float& c) {
   c = 1.0f + z * (-0.5f + z * (1.0f / 24.0f + z * (-1.0f / 720.0f + z * (1.0f / 40320.0f +
                   z * (-1.0f / 3628800.0f + z * (1.0f / 479001600.0f))))));
 }
-}  // namespace
+}  // namespace detail
 
 inline BeamVerdict BeamFilter::apply(const Beam& b, ProjectedBeam& out) {
   const BeamVerdict v = classify(b);
@@ -142,8 +142,8 @@ inline BeamVerdict BeamFilter::apply(const Beam& b, ProjectedBeam& out) {
   // Body beam direction d = (cos h, sin h, 0); NED = Rz(yaw) * Ry(pitch) * Rx(roll) * d.
   const float ch = std::cos(b.head_bearing_rad), sh = std::sin(b.head_bearing_rad);
   float cr = 1.0f, sr = 0.0f, cp = 1.0f, sp = 0.0f;
-  attitudeSinCos(b.pose.roll_rad, sr, cr);
-  attitudeSinCos(b.pose.pitch_rad, sp, cp);
+  detail::attitudeSinCos(b.pose.roll_rad, sr, cr);
+  detail::attitudeSinCos(b.pose.pitch_rad, sp, cp);
   const float cy = std::cos(b.pose.yaw_rad), sy = std::sin(b.pose.yaw_rad);
   const float vx = ch, vy = sh * cr, vz = sh * sr;          // after roll
   const float wx = vx * cp + vz * sp, wy = vy;              // after pitch (x, y only)

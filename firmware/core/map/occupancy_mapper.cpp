@@ -141,13 +141,13 @@ std::size_t OccupancyMapper::integrateBeams(const Beam* beams, std::size_t count
   // traced, so the processor overlaps its trigonometry with beam i's walk. The grid sees the
   // beams in their order: the end state is integrateBeam's, beam by beam.
   ProjectedBeam pb[2];
-  IntegrateResult r[2];
+  IntegrateResult unused;  // a rejected beam's answer: counted by filterBeam, not returned
   bool accepted[2] = {false, false};
   std::size_t integrated = 0;
-  accepted[0] = filterBeam(beams[0], pb[0], r[0]);
+  accepted[0] = filterBeam(beams[0], pb[0], unused);
   for (std::size_t i = 0; i < count; ++i) {  // bound: count
     const std::size_t cur = i & 1U, next = cur ^ 1U;
-    if (i + 1 < count) accepted[next] = filterBeam(beams[i + 1], pb[next], r[next]);
+    if (i + 1 < count) accepted[next] = filterBeam(beams[i + 1], pb[next], unused);
     if (accepted[cur] && integrateProjected(pb[cur]).status == IntegrateStatus::integrated) {
       ++integrated;
     }
