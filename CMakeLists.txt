@@ -19,6 +19,11 @@ include(uvp_flags)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
+if(UVP_BUILD_FUZZ)
+  # Fuzz tree: no coverage instrumentation inside Eigen (tests/fuzz/coverage_ignorelist.txt).
+  add_compile_options(-fsanitize-coverage-ignorelist=${PROJECT_SOURCE_DIR}/tests/fuzz/coverage_ignorelist.txt)
+endif()
+
 add_subdirectory(firmware)
 add_subdirectory(protocols)
 add_subdirectory(hal)

@@ -27,6 +27,18 @@ foreach(lib uvp_map uvp_view uvp_plan uvp_control uvp_servo uvp_mission)
   endif()
 endforeach()
 
+# Fuzz tree: the numeric core units keep edge coverage but not comparison tracing. Their
+# compares are on computed values (loop bounds, cell indices, distances), never on input bytes
+# the mutator could match, and tracing them took 60 % of the planner and mission targets' time.
+# The executive, the protocols and every fuzz harness keep full tracing (tests/fuzz/README.md).
+if(UVP_BUILD_FUZZ)
+  foreach(lib uvp_common uvp_map uvp_view uvp_plan uvp_control uvp_servo uvp_mission)
+    if(TARGET ${lib})
+      target_compile_options(${lib} PRIVATE -fno-sanitize-coverage=trace-cmp)
+    endif()
+  endforeach()
+endif()
+
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/exec/CMakeLists.txt)
   add_subdirectory(exec)
 endif()
