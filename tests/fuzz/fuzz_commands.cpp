@@ -4,7 +4,8 @@
 // The rest of the vehicle is a BenchPeer (its navigation, head and commander channels); the
 // input chooses, per operation:
 //   0,1  a healthy world step (nav sample, head step, 0..3 beams with a range or none)
-//   2    a configure command (box, resolution, depth, camera side: mostly sensible, any value)
+//   2    a configure command (box, resolution, depth, camera side: mostly sensible, any value;
+//        small boxes, wide ones for op codes >= 0xE0)
 //   3    a control command (start, pause, resume, abort, or a value outside the enum)
 //   4    a forged command: wrong sender, bad CRC, or a replay of the last command frame
 //   5    a raw frame (any id / table id, format, length, payload; CRC optionally made right)
@@ -93,16 +94,27 @@ bool encodeControl(Rig& r, std::uint8_t sender, std::uint8_t command, std::uint8
   return r.peer.tx_control.encode(m, f) == proto::CodecStatus::ok;
 }
 
-bool encodeConfigure(Rig& r, fuzz::Reader& in, std::uint8_t sender, hal::CanFrame& f) {
+// Box ranges of a configure command. Most boxes are small (at most 48 x 48 cells): the mission
+// logic is the same at any size, and the O(cells) refreshes of a large grid made 256 ticks
+// cost 18 times as much. A wide one (configure op codes >= 0xE0, one in seven) spans up to
+// 500 cells a side: large accepted grids, and boxes beyond the 400 x 400 capacity (refused).
+constexpr float kSmallBoxMaxM = 24.0f, kSmallBoxMinResM = 0.5f;
+constexpr float kWideBoxMaxM = 100.0f, kWideBoxMinResM = 0.2f;
+bool wideConfigure(std::uint8_t code) { return (code & 0xE0u) == 0xE0u; }
+
+bool encodeConfigure(Rig& r, fuzz::Reader& in, std::uint8_t sender, bool wide,
+                     hal::CanFrame& f) {
+  const float max_size_m = wide ? kWideBoxMaxM : kSmallBoxMaxM;
+  const float min_res_m = wide ? kWideBoxMinResM : kSmallBoxMinResM;
   proto::MissionConfigureMsg m;
   m.commander_id = sender;
   m.request_seq = in.u8();
   m.camera_side = in.flag() ? CameraSide::left : CameraSide::right;
   m.origin_north_m = in.value(-100.0f, 100.0f);
   m.origin_east_m = in.value(-100.0f, 100.0f);
-  m.size_north_m = in.value(1.0f, 60.0f);
-  m.size_east_m = in.value(1.0f, 60.0f);
-  m.resolution_m = in.value(0.2f, 2.0f);
+  m.size_north_m = in.value(1.0f, max_size_m);
+  m.size_east_m = in.value(1.0f, max_size_m);
+  m.resolution_m = in.value(min_res_m, 2.0f);
   m.depth_m = in.value(0.0f, 40.0f);
   return r.peer.tx_configure.encode(m, f) == proto::CodecStatus::ok;
 }
@@ -171,7 +183,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       }
       case 2: {
         hal::CanFrame f;
-        if (encodeConfigure(r, in, kCommander, f)) sendCommandFrame(r, f);
+        if (encodeConfigure(r, in, kCommander, wideConfigure(code), f)) sendCommandFrame(r, f);
         break;
       }
       case 3: {
@@ -187,10 +199,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         if (how == 0) {  // wrong sender, otherwise well formed
           std::uint8_t sender = in.u8();
           if (sender == kCommander) sender = static_cast<std::uint8_t>(sender + 1);
-          ok = (code & 0x80u) != 0 ? encodeConfigure(r, in, sender, f)
+          ok = (code & 0x80u) != 0 ? encodeConfigure(r, in, sender, false, f)
                                    : encodeControl(r, sender, static_cast<std::uint8_t>(1 + in.u8() % 4), 7, f);
         } else if (how == 1) {  // bad CRC
-          ok = (code & 0x80u) != 0 ? encodeConfigure(r, in, kCommander, f)
+          ok = (code & 0x80u) != 0 ? encodeConfigure(r, in, kCommander, false, f)
                                    : encodeControl(r, kCommander, static_cast<std::uint8_t>(1 + in.u8() % 4), 8, f);
           if (ok) {
             const std::size_t at = 1 + in.u8() % (f.len - 1u);

@@ -197,10 +197,26 @@ def world_step(beams=2, range_m=None):
     return u8(world_code(beams, True)) + uniform(range_m, 0.0, 25.0)
 
 
-def configure(origin=(-20.0, -20.0), size=(40.0, 40.0), res=0.5, depth=5.0, left=False, seq=1):
-    return (u8(op_code(2)) + u8(seq) + u8(1 if left else 0) + value(origin[0], -100, 100) +
-            value(origin[1], -100, 100) + value(size[0], 1, 60) + value(size[1], 1, 60) +
-            value(res, 0.2, 2.0) + value(depth, 0.0, 40.0))
+# Box ranges of a configure (fuzz_commands.cpp): small boxes, wide ones for op codes >= 0xE0.
+SMALL_BOX_MAX_M, SMALL_BOX_MIN_RES_M = 24.0, 0.5
+WIDE_BOX_MAX_M, WIDE_BOX_MIN_RES_M = 100.0, 0.2
+
+
+def configure_code(wide):
+    for c in range(256):
+        if c % 12 == 2 and ((c & 0xE0) == 0xE0) == wide:
+            return c
+    raise ValueError
+
+
+def configure(origin=(-12.0, -12.0), size=(24.0, 24.0), res=0.5, depth=5.0, left=False, seq=1):
+    wide = max(size) > SMALL_BOX_MAX_M or res < SMALL_BOX_MIN_RES_M
+    max_size = WIDE_BOX_MAX_M if wide else SMALL_BOX_MAX_M
+    min_res = WIDE_BOX_MIN_RES_M if wide else SMALL_BOX_MIN_RES_M
+    return (u8(configure_code(wide)) + u8(seq) + u8(1 if left else 0) +
+            value(origin[0], -100, 100) + value(origin[1], -100, 100) +
+            value(size[0], 1, max_size) + value(size[1], 1, max_size) +
+            value(res, min_res, 2.0) + value(depth, 0.0, 40.0))
 
 
 def control(cmd, seq=2):
@@ -236,7 +252,8 @@ def commands_seeds():
     busdown = mission + steps(3) + u8(op_code(9)) + world_step(2) * 5 + u8(op_code(9)) + \
         world_step(2) * 20
     write("commands", "bus_down_up", u8(cmode) + busdown)
-    bad = (configure(size=(60.0, 60.0), res=0.2) + configure(depth=0.0) +
+    bad = (configure(size=(60.0, 60.0), res=0.2) + configure(size=(100.0, 100.0), res=0.2) +
+           configure(depth=0.0) +
            configure(res=0.2, size=(1.0, 60.0)) + control(5) + control(3))
     write("commands", "refused_commands", u8(cmode) + warm + bad)
     # Raw frames from the table with the CRC made right, and garbage ids.
