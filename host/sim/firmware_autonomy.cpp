@@ -189,6 +189,7 @@ std::string FirmwareAutonomy::diagnosticsJson() const {
                    {"paths_flown", e.paths_flown}, {"paths_invalidated", e.paths_invalidated},
                    {"start_escapes", e.start_escapes}, {"planner_errors", e.planner_errors},
                    {"fallback_viewpoints", e.fallback_viewpoints},
+                   {"wide_frontier_viewpoints", e.wide_frontier_viewpoints},
                    {"viewpoints_unreachable", e.viewpoints_unreachable},
                    {"phase", static_cast<int>(impl_->explorer.phase())},
                    {"last_planner_error", describe(impl_->explorer.lastPlannerError())},

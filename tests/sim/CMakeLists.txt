@@ -44,6 +44,15 @@ if(TARGET uvp-sim)
   set_tests_properties(sim_soak_full_capacity_3h PROPERTIES LABELS "sim;soak" TIMEOUT 600)
 endif()
 
+# MIS-14 / VIEW-25: on the harbor, seed 1, the south end face of the north-south quay is seen by
+# the sonar only at grazing angles and mapped one cell away from its frontier; without the
+# end-game frontier the mission ended "complete" with it never looked at (coverage 0.979).
+if(TARGET uvp-sim)
+  add_test(NAME sim_harbor_end_face
+           COMMAND sh -c "rm -rf '${_out}/harbor-end-face' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/harbor.yaml' --quiet --seed 1 --out '${_out}/harbor-end-face' && '$<TARGET_FILE:check_run>' metrics '${_out}/harbor-end-face/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98")
+  set_tests_properties(sim_harbor_end_face PROPERTIES LABELS sim TIMEOUT 300)
+endif()
+
 # Unseen worlds (issue 4): outlines the method was not tuned on. In-process, seed 1 each: the
 # mission ends by itself, no collision, every structure covered (>= 95 % of each outline, which
 # metrics.json reports as structures_completed == structures_total) and coverage >= 0.95.

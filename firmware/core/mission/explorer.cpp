@@ -215,6 +215,20 @@ void Explorer::viewCycle(TimeUs now_us, const Pose2& pose) {
     counters_.fallback_viewpoints += generator_.appendFallback(grid_, objects_, stuck, viewpoints_);
     dropUnreachableViewpoints();
   }
+  // Nothing fresh left: before the mission ends, the frontier one cell away from a structure
+  // (VIEW-25, MIS-14). Only now, so that the inspection itself is unchanged.
+  bool any_fresh = false;
+  for (const Viewpoint& v : viewpoints_) {
+    if (!nbv_.isTabu(v)) {
+      any_fresh = true;
+      break;
+    }
+  }
+  if (!any_fresh) {
+    counters_.wide_frontier_viewpoints +=
+        generator_.appendWideRangeFrontier(grid_, objects_, viewpoints_);
+    dropUnreachableViewpoints();
+  }
 
   // Structures with work left: those that still own a viewpoint.
   structures_total_ = 0;

@@ -156,6 +156,7 @@ struct ExplorerCounters {
   std::uint64_t start_escapes = 0;        // planned from a nearby valid point (start invalid)
   std::uint64_t planner_errors = 0;
   std::uint64_t fallback_viewpoints = 0;  // camera viewpoints added for stuck structures
+  std::uint64_t wide_frontier_viewpoints = 0;  // end-game range viewpoints (VIEW-25, MIS-14)
   std::uint64_t viewpoints_unreachable = 0;  // dropped: in water the vehicle cannot reach
 };
 

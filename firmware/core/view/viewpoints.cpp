@@ -379,10 +379,6 @@ GenerateStatus ViewpointGenerator::generate(const Grid& grid, const ObjectMap& o
   resetBuckets(kept_buckets_, geo);
   resetBuckets(discarded_buckets_, geo);
 
-  auto usable = [&](std::uint16_t id) {
-    const Structure* s = objects.find(id);
-    return s != nullptr && !s->ignored && s->area_m2 >= params_.min_structure_area_m2;
-  };
 
   const std::int32_t cells = geo.cellCount();
   // Bound: one pass over the box; per cell a bounded amount of work (see the header).
@@ -394,26 +390,13 @@ GenerateStatus ViewpointGenerator::generate(const Grid& grid, const ObjectMap& o
     vp.target = c;
     if (label == CellLabel::occplane) {
       // Range: an occplane cell beside an obstacle cell; it serves that obstacle's structure.
-      bool beside_obstacle = false;
-      bool found = false;
-      for (int k = 0; k < 8 && !found; ++k) {
-        const CellCoord nb{c.north + kN8[k], c.east + kE8[k]};
-        if (!isObstacle(grid.label(nb))) continue;
-        beside_obstacle = true;
-        const std::uint16_t id = objects.structureOf(nb);
-        if (usable(id)) {
-          found = true;
-          vp.anchor = nb;
-          vp.structure = id;
-        }
-      }
-      if (!beside_obstacle) continue;
+      const AnchorSearch a = findRangeAnchor(grid, objects, c, 1, vp);
+      if (a == AnchorSearch::no_obstacle) continue;
       ++stats_.range_candidates;
-      if (!found) {
+      if (a == AnchorSearch::no_usable_structure) {
         ++stats_.skipped_no_structure;
         continue;
       }
-      vp.kind = ViewpointKind::range;
     } else {
       // Camera: a surface cell (4-neighbour empty) at the edge of the camera's coverage, or any
       // surface cell of a structure the camera has not seen yet.
@@ -423,7 +406,7 @@ GenerateStatus ViewpointGenerator::generate(const Grid& grid, const ObjectMap& o
       const bool untouched = s == nullptr || !s->hasViewedCells();
       if (!untouched && !hasNeighbourLabelled8(grid, c, CellLabel::viewed)) continue;
       ++stats_.camera_candidates;
-      if (!usable(id)) {
+      if (!usableStructure(objects, id)) {
         ++stats_.skipped_no_structure;
         continue;
       }
@@ -443,6 +426,57 @@ GenerateStatus ViewpointGenerator::generate(const Grid& grid, const ObjectMap& o
   }
   appendFallback(grid, objects, stuck, out);
   return capacity_reached_ ? GenerateStatus::capacity_reached : GenerateStatus::ok;
+}
+
+bool ViewpointGenerator::usableStructure(const ObjectMap& objects, std::uint16_t id) const {
+  const Structure* s = objects.find(id);
+  return s != nullptr && !s->ignored && s->area_m2 >= params_.min_structure_area_m2;
+}
+
+ViewpointGenerator::AnchorSearch ViewpointGenerator::findRangeAnchor(
+    const Grid& grid, const ObjectMap& objects, const CellCoord& c, std::int32_t ring,
+    Viewpoint& vp) const {
+  // Only the cells at Chebyshev distance `ring` from c (1: the 8-neighbours).
+  AnchorSearch result = AnchorSearch::no_obstacle;
+  for (std::int32_t dn = -ring; dn <= ring; ++dn) {  // bound: (2 ring + 1)^2 cells
+    for (std::int32_t de = -ring; de <= ring; ++de) {
+      if (dn != -ring && dn != ring && de != -ring && de != ring) continue;
+      const CellCoord nb{c.north + dn, c.east + de};
+      if (!isObstacle(grid.label(nb))) continue;
+      result = AnchorSearch::no_usable_structure;
+      const std::uint16_t id = objects.structureOf(nb);
+      if (!usableStructure(objects, id)) continue;
+      vp.anchor = nb;
+      vp.structure = id;
+      vp.kind = ViewpointKind::range;
+      return AnchorSearch::found;
+    }
+  }
+  return result;
+}
+
+std::uint32_t ViewpointGenerator::appendWideRangeFrontier(const Grid& grid,
+                                                         const ObjectMap& objects,
+                                                         ViewpointSet& out) {
+  if (!configured_ || !grid.configured() || objects.gridRevision() != grid.revision()) return 0;
+  const GridGeometry& geo = grid.geometry();
+  const std::size_t before = out.size();
+  const std::int32_t cells = geo.cellCount();
+  // Bound: one pass over the box, bounded work per candidate (as generate()).
+  for (std::int32_t i = 0; i < cells; ++i) {
+    if (grid.cell(i).label != CellLabel::occplane) continue;
+    const CellCoord c = geo.coordOf(i);
+    Viewpoint vp;
+    vp.target = c;
+    // Cells beside an obstacle were generate()'s candidates already.
+    if (findRangeAnchor(grid, objects, c, 1, vp) != AnchorSearch::no_obstacle) continue;
+    if (findRangeAnchor(grid, objects, c, 2, vp) != AnchorSearch::found) continue;
+    ++stats_.range_wide_candidates;
+    consider(grid, vp, out);
+  }
+  const std::uint32_t added = static_cast<std::uint32_t>(out.size() - before);
+  stats_.range_wide_kept += added;
+  return added;
 }
 
 std::uint32_t ViewpointGenerator::appendFallback(const Grid& grid, const ObjectMap& objects,

@@ -138,6 +138,8 @@ struct GenerateStats {
   std::uint32_t camera_candidates = 0;
   std::uint32_t camera_fallback_candidates = 0;  // surface cells tried for stuck structures
   std::uint32_t camera_fallback_kept = 0;        // viewpoints the fallback added
+  std::uint32_t range_wide_candidates = 0;  // end-game frontier cells tried (VIEW-25)
+  std::uint32_t range_wide_kept = 0;        // viewpoints the end-game frontier added
   std::uint32_t skipped_no_structure = 0;  // target's structure untracked or ignored
   std::uint32_t range_turned = 0;          // range viewpoints placed off the normal (VIEW-23)
   std::uint32_t flipped = 0;               // viewpoints placed on the opposite normal (VIEW-24)
@@ -180,6 +182,14 @@ class ViewpointGenerator {
   std::uint32_t appendFallback(const Grid& grid, const ObjectMap& objects,
                                const StructureMask& stuck, ViewpointSet& out);
 
+  // End-game frontier (VIEW-25): range candidates from the occplane cells with no obstacle among
+  // their 8 neighbours but one of a usable structure two cells away (the 5 x 5 neighbourhood of
+  // VIEW-01), appended to `out`. For the caller to use once nothing else is left: the end face
+  // of a wall seen only at grazing angles is mapped with a one-cell gap to its frontier, which
+  // generate() does not see. Returns the viewpoints added. O(cells).
+  std::uint32_t appendWideRangeFrontier(const Grid& grid, const ObjectMap& objects,
+                                        ViewpointSet& out);
+
   // Checks one candidate pose against the validity rules. O(circle + line of sight).
   // Returns true when valid; otherwise `reason` says why.
   bool checkValidity(const Grid& grid, const Viewpoint& vp, DiscardReason& reason) const;
@@ -188,6 +198,14 @@ class ViewpointGenerator {
   const GenerateStats& stats() const { return stats_; }
 
  private:
+  // A tracked structure, not ignored, of at least min_structure_area_m2.
+  bool usableStructure(const ObjectMap& objects, std::uint16_t id) const;
+  enum class AnchorSearch : std::uint8_t { no_obstacle, no_usable_structure, found };
+  // An obstacle cell of a usable structure at Chebyshev distance `ring` from c: when found, sets
+  // vp.anchor, vp.structure and vp.kind (range). O(ring) cells.
+  AnchorSearch findRangeAnchor(const Grid& grid, const ObjectMap& objects, const CellCoord& c,
+                               std::int32_t ring, Viewpoint& vp) const;
+
   // Fixed-side spatial buckets over the box for merging; each holds a singly linked list of
   // indices into one output set.
   static constexpr std::size_t kMaxBuckets =

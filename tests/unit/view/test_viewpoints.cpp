@@ -1,6 +1,8 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <string>
 
@@ -492,7 +494,7 @@ TEST_CASE("VIEW-V12 refused inputs: parameters, unconfigured generator, stale or
   CHECK(fresh.generate(unconfigured, g_objects, g_set) == GenerateStatus::grid_not_configured);
 }
 
-TEST_CASE("VIEW-V13 steady-state refresh, generate and select do not allocate",
+TEST_CASE("VIEW-V13 steady-state refresh, generate, end-game frontier and select do not allocate",
           "[view][viewpoints][alloc][VIEW-V13][VIEW-19]") {
   REQUIRE(makeBox(g_grid, 40.0f, 0.5f));
   fill(g_grid, CellLabel::empty);
@@ -510,6 +512,7 @@ TEST_CASE("VIEW-V13 steady-state refresh, generate and select do not allocate",
     for (int cycle = 0; cycle < 3; ++cycle) {
       os = g_objects.refresh(g_grid);
       gs = g_gen.generate(g_grid, g_objects, g_set);
+      (void)g_gen.appendWideRangeFrontier(g_grid, g_objects, g_set);
       r = nbv.select(Pose2{Vec2f(10.0f, 10.0f), 0.3f}, g_set, g_objects);
       if (cycle == 1) nbv.markReached(nbv.current());
     }
@@ -592,4 +595,70 @@ TEST_CASE("VIEW-V15 a normal that points into the structure is flipped to the op
   }
   CHECK(in_front > 0);
   CHECK(behind == 0);
+}
+
+namespace {
+std::int32_t chebyshev(const CellCoord& a, const CellCoord& b) {
+  return std::max(std::abs(a.north - b.north), std::abs(a.east - b.east));
+}
+bool obstacleWithin(const CellCoord& c, std::int32_t ring) {
+  for (std::int32_t dn = -ring; dn <= ring; ++dn) {
+    for (std::int32_t de = -ring; de <= ring; ++de) {
+      if (isObstacle(g_grid.label(CellCoord{c.north + dn, c.east + de}))) return true;
+    }
+  }
+  return false;
+}
+}  // namespace
+
+TEST_CASE("VIEW-V16 the end-game frontier takes occplane cells one empty cell away from a structure",
+          "[view][viewpoints][VIEW-V16][VIEW-25]") {
+  // The straight wall, with one column of water mapped past its east end (col 70: beams that
+  // grazed the end face) and the occluded region beyond: the occplane cells at col 71 touch that
+  // water but no obstacle, so generate() offers no range viewpoint next to the end face.
+  REQUIRE(makeBox(g_grid, 40.0f, 0.5f));
+  fill(g_grid, CellLabel::empty);
+  paintRect(g_grid, 50, 0, 79, 79, CellLabel::occluded);
+  paintRect(g_grid, 50, 10, 51, 69, CellLabel::occupied);
+  paintRect(g_grid, 50, 70, 79, 70, CellLabel::empty);
+  markOccplane(g_grid);
+  REQUIRE(g_grid.label(CellCoord{50, 71}) == CellLabel::occplane);
+  const ViewParams p;
+  REQUIRE(run(p) == GenerateStatus::ok);
+  for (const Viewpoint& v : g_set) {
+    if (v.kind == ViewpointKind::range) CHECK(obstacleWithin(v.target, 1));
+    CHECK(v.target.east != 71);
+  }
+  CHECK(g_gen.stats().range_wide_candidates == 0);  // generate() alone never looks two cells out
+
+  const std::size_t before = g_set.size();
+  const std::uint32_t added = g_gen.appendWideRangeFrontier(g_grid, g_objects, g_set);
+  CHECK(added == g_set.size() - before);
+  CHECK(added > 0);
+  CHECK(g_gen.stats().range_wide_kept == added);
+  CHECK(g_gen.stats().range_wide_candidates >= added);
+  bool end_face = false;
+  for (std::size_t i = before; i < g_set.size(); ++i) {
+    const Viewpoint& v = g_set[i];
+    INFO("added " << v.target.north << "," << v.target.east);
+    CHECK(v.kind == ViewpointKind::range);
+    CHECK(g_grid.label(v.target) == CellLabel::occplane);
+    CHECK(!obstacleWithin(v.target, 1));
+    CHECK(isObstacle(g_grid.label(v.anchor)));
+    CHECK(chebyshev(v.anchor, v.target) == 2);
+    CHECK(v.structure == g_objects.structureOf(v.anchor));
+    // Valid as every viewpoint (on its normal or turned, VIEW-23): checked here directly.
+    const Vec2f target_c = g_grid.geometry().centreOf(v.target);
+    CHECK((v.position_ne - target_c).norm() == Approx(p.range_standoff_m).margin(kTol));
+    CHECK(g_grid.label(g_grid.geometry().cellOf(v.position_ne)) == CellLabel::empty);
+    CHECK(circleClearOfObstacles(g_grid, v.position_ne, p.vehicle_radius_m));
+    CHECK(lineOfSightClear(g_grid, v.position_ne, v.target));
+    if (v.target.east == 71 && v.target.north >= 50 && v.target.north <= 51) end_face = true;
+  }
+  CHECK(end_face);
+
+  // Called again on the same map, its candidates merge into the viewpoints it added.
+  const std::size_t n = g_set.size();
+  CHECK(g_gen.appendWideRangeFrontier(g_grid, g_objects, g_set) == 0);
+  CHECK(g_set.size() == n);
 }
