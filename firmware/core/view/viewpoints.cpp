@@ -491,9 +491,8 @@ std::uint32_t ViewpointGenerator::appendFallback(const Grid& grid, const ObjectM
     const CellCoord c = geo.coordOf(i);
     const std::uint16_t id = objects.structureOf(c);
     if (id >= stuck.size() || !stuck[id]) continue;
-    const Structure* s = objects.find(id);
-    if (s == nullptr || s->ignored || s->area_m2 < params_.min_structure_area_m2) continue;
-    if (!s->hasViewedCells()) continue;  // untouched: generate() already tried all its cells
+    if (!usableStructure(objects, id)) continue;
+    if (!objects.find(id)->hasViewedCells()) continue;  // untouched: generate() tried all its cells
     if (!hasNeighbourLabelled4(grid, c, CellLabel::empty)) continue;
     if (hasNeighbourLabelled8(grid, c, CellLabel::viewed)) continue;  // frontier: tried already
     ++stats_.camera_fallback_candidates;
