@@ -383,7 +383,9 @@ int main(int argc, char** argv) {
     } catch (const std::exception& e) {
       usage(e.what());
     }
-    if (g_risk.setParams(p.risk) != uvp::RiskMapError::ok) usage(p.name + ": bad risk parameters");
+    if (const uvp::RiskMapError e = g_risk.setParams(p.risk); e != uvp::RiskMapError::ok) {
+      usage(p.name + ": " + uvp::describe(e));
+    }
     if (g_risk.refresh(*p.grid) != uvp::RiskMapError::ok) usage(p.name + ": risk map refresh failed");
     if (!g_risk.stateValid(p.start_ne) || !g_risk.stateValid(p.goal_ne)) {
       usage(p.name + ": start or goal is not a valid state");

@@ -134,6 +134,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (g_risk.setParams(rp) != RiskMapError::ok) {
     UVP_FUZZ_CHECK(!(std::isfinite(rp.risk_gain) && std::isfinite(rp.influence_m) &&
                      std::isfinite(rp.vehicle_radius_m) && rp.risk_gain >= 0.0f &&
+                     rp.risk_gain <= RiskParams::kMaxRiskGain &&
                      rp.influence_m > 0.0f && rp.vehicle_radius_m >= 0.0f));
     UVP_FUZZ_CHECK(g_risk.setParams(RiskParams{}) == RiskMapError::ok);
   }

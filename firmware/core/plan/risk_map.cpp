@@ -124,14 +124,15 @@ const char* describe(RiskMapError e) {
     case RiskMapError::ok: return "ok";
     case RiskMapError::grid_not_configured: return "the grid has no geometry (configure it first)";
     case RiskMapError::bad_params:
-      return "risk parameters must be finite with gain >= 0, influence > 0, radius >= 0";
+      return "risk parameters must be finite with 0 <= gain <= 1000, influence > 0, radius >= 0";
   }
   return "invalid error code";
 }
 
 RiskMapError RiskMap::setParams(const RiskParams& p) {
   if (!std::isfinite(p.risk_gain) || !std::isfinite(p.influence_m) ||
-      !std::isfinite(p.vehicle_radius_m) || p.risk_gain < 0.0f || p.influence_m <= 0.0f ||
+      !std::isfinite(p.vehicle_radius_m) || p.risk_gain < 0.0f ||
+      p.risk_gain > RiskParams::kMaxRiskGain || p.influence_m <= 0.0f ||
       p.vehicle_radius_m < 0.0f) {
     return RiskMapError::bad_params;
   }

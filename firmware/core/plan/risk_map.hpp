@@ -24,7 +24,12 @@
 namespace uvp {
 
 struct RiskParams {
-  float risk_gain = 10.0f;        // k in (1 + k * risk); dimensionless, >= 0
+  // Upper limit of risk_gain. Costs then stay within 1001 times a path's length, far from float
+  // overflow, and the float rounding of a cost integral stays far below the planner's 1e-4
+  // tolerances. The paper's k is of order 1 to 10. With k = 1.3e36, a segment's integral
+  // evaluated in its two directions differed by 1.4 % (fuzz_planner).
+  static constexpr float kMaxRiskGain = 1000.0f;
+  float risk_gain = 10.0f;        // k in (1 + k * risk); dimensionless, in [0, kMaxRiskGain]
   float influence_m = 3.0f;       // hull-to-obstacle gap beyond which risk is exactly 0, > 0
   float vehicle_radius_m = 0.8f;  // bounding circle of the vehicle, >= 0
 };

@@ -246,6 +246,16 @@ TEST_CASE("PLAN-07 bad parameters and an unconfigured grid are refused", "[plan]
   p = RiskParams{};
   p.risk_gain = std::nanf("");
   REQUIRE(fresh.setParams(p) == RiskMapError::bad_params);
+  // The gain is bounded: beyond it the cost integrals lose their precision (fuzz_planner found a
+  // gain of 1.3e36 whose integral differed by 1.4 % between a segment's two directions).
+  p.risk_gain = std::nextafter(RiskParams::kMaxRiskGain, 2.0f * RiskParams::kMaxRiskGain);
+  REQUIRE(fresh.setParams(p) == RiskMapError::bad_params);
+  p.risk_gain = 1.3e36f;
+  REQUIRE(fresh.setParams(p) == RiskMapError::bad_params);
+  p.risk_gain = RiskParams::kMaxRiskGain;
+  REQUIRE(fresh.setParams(p) == RiskMapError::ok);
+  p.risk_gain = 0.0f;
+  REQUIRE(fresh.setParams(p) == RiskMapError::ok);
   REQUIRE(std::string(uvp::describe(RiskMapError::bad_params)).find("gain") != std::string::npos);
 }
 
