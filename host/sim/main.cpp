@@ -39,5 +39,11 @@ int main(int argc, char** argv) {
         return std::make_unique<ScriptedCircuitAutonomy>(w);
       },
       nullptr});
+  factories.push_back(AutonomyFactory{
+      "scripted-pivot", true,
+      [](const World& w, const CliOptions&) -> std::unique_ptr<Autonomy> {
+        return std::make_unique<ScriptedCircuitAutonomy>(w, 2.5, ScriptedCircuitAutonomy::Corners::pivot);
+      },
+      nullptr});
   return runCli(argc, argv, factories);
 }

@@ -12,10 +12,13 @@ constexpr double kLookahead_m = 1.5;
 constexpr double kArrive_m = 0.7;
 constexpr double kArcStepRad = 15.0 * M_PI / 180.0;
 constexpr float kOccupiedTau = 0.1f;
+constexpr double kPivotArrive_m = 0.3;
+constexpr double kPivotAlignedRad = 2.0 * M_PI / 180.0;
 }  // namespace
 
-ScriptedCircuitAutonomy::ScriptedCircuitAutonomy(const World& world, double standoff_m)
-    : world_(world), standoff_m_(standoff_m) {}
+ScriptedCircuitAutonomy::ScriptedCircuitAutonomy(const World& world, double standoff_m,
+                                                 Corners corners)
+    : world_(world), standoff_m_(standoff_m), corners_(corners) {}
 ScriptedCircuitAutonomy::~ScriptedCircuitAutonomy() = default;
 
 bool ScriptedCircuitAutonomy::start(const MissionSetup& setup, std::string& err) {
@@ -69,11 +72,13 @@ void ScriptedCircuitAutonomy::buildPath(const V2& from) {
     std::size_t best_t = 0, best_i = 0;
     std::vector<std::vector<std::pair<V2, bool>>> rings;
     std::vector<std::vector<double>> headings;
+    std::vector<std::vector<bool>> pivots;
     for (std::size_t ti = 0; ti < todo.size(); ++ti) {
       const Polygon& p = world_.structures[static_cast<std::size_t>(todo[ti])].polygon;
       const bool forward = (p.signedArea() > 0) == camera_right;  // structure on the camera side
       std::vector<std::pair<V2, bool>> r;
       std::vector<double> h;
+      std::vector<bool> piv;
       const std::size_t n = p.size();
       for (std::size_t j = 0; j < n; ++j) {
         const std::size_t i = forward ? j : (n - 1 - j);  // edge index in walking order
@@ -81,18 +86,46 @@ void ScriptedCircuitAutonomy::buildPath(const V2& from) {
         const V2 b = forward ? p.vertexAfter(i) : p.vertex(i);
         const V2 nrm = p.outwardNormal(i);
         const V2 ab = b - a;
-        const int steps = std::max(1, static_cast<int>(std::ceil(ab.norm() / kWaypointSpacing_m)));
-        for (int s = 0; s <= steps; ++s) {
-          r.push_back({a + (static_cast<double>(s) / steps) * ab + standoff_m_ * nrm, true});
-          h.push_back(std::atan2(ab.y(), ab.x()));
-        }
-        // Arc round the corner at b toward the next edge's normal (convex corners only).
         const std::size_t inext = forward ? (i + 1) % n : (i + n - 1) % n;
         const V2 n2 = p.outwardNormal(inext);
         const double turn = std::atan2(cross2(nrm, n2), nrm.dot(n2));
         const V2 dnext = forward ? V2(p.vertexAfter(inext) - p.vertex(inext)) : V2(p.vertex(inext) - p.vertexAfter(inext));
         // Convex corner: the next edge bends back toward the structure.
         const bool convex = nrm.dot(dnext) < -1e-9;
+        if (corners_ == Corners::pivot) {
+          // The face's stand-off line, from where the previous leg left off to the corner's
+          // pivot: past a convex corner by the stand-off (where the next face's line starts),
+          // at a reflex corner where the two stand-off lines meet.
+          const double len = ab.norm();
+          const V2 u = ab / len;
+          const std::size_t iprev = forward ? (i + n - 1) % n : (i + 1) % n;
+          const V2 nprev = p.outwardNormal(iprev);
+          // Offset along u where this face's stand-off line meets a neighbour's (reflex corner).
+          auto meet = [&](const V2& corner, const V2& other_normal) {
+            // (a + s nrm + t u - corner) . other_normal = s
+            const double denom = u.dot(other_normal);
+            if (std::abs(denom) < 1e-9) return 0.0;
+            return (standoff_m_ - (a + standoff_m_ * nrm - corner).dot(other_normal)) / denom;
+          };
+          const bool prev_convex = nprev.dot(u) < -1e-9;  // the corner at a, as `convex` at b
+          const double t0 = prev_convex ? -standoff_m_ : meet(a, nprev);
+          const double t1 = convex ? len + standoff_m_ : meet(b, n2);
+          const int steps = std::max(1, static_cast<int>(std::ceil((t1 - t0) / kWaypointSpacing_m)));
+          for (int s = 0; s <= steps; ++s) {
+            const double t = t0 + (t1 - t0) * static_cast<double>(s) / steps;
+            r.push_back({a + t * u + standoff_m_ * nrm, true});
+            h.push_back(std::atan2(u.y(), u.x()));
+            piv.push_back(s == steps);
+          }
+          continue;
+        }
+        const int steps = std::max(1, static_cast<int>(std::ceil(ab.norm() / kWaypointSpacing_m)));
+        for (int s = 0; s <= steps; ++s) {
+          r.push_back({a + (static_cast<double>(s) / steps) * ab + standoff_m_ * nrm, true});
+          h.push_back(std::atan2(ab.y(), ab.x()));
+          piv.push_back(false);
+        }
+        // Arc round the corner at b toward the next edge's normal (convex corners only).
         if (convex) {
           const int arcs = static_cast<int>(std::ceil(std::abs(turn) / kArcStepRad));
           const double a0 = std::atan2(nrm.y(), nrm.x());
@@ -100,6 +133,7 @@ void ScriptedCircuitAutonomy::buildPath(const V2& from) {
             const double ang = a0 + turn * s / arcs;
             r.push_back({b + standoff_m_ * dirOf(ang), true});
             h.push_back(ang + (turn > 0 ? 0.5 * M_PI : -0.5 * M_PI));
+            piv.push_back(false);
           }
         }
       }
@@ -117,6 +151,7 @@ void ScriptedCircuitAutonomy::buildPath(const V2& from) {
       }
       rings.push_back(std::move(r));
       headings.push_back(std::move(h));
+      pivots.push_back(std::move(piv));
     }
     if (!std::isfinite(best_d)) break;  // nothing reachable is left
     ring = rings[best_t];
@@ -152,7 +187,9 @@ void ScriptedCircuitAutonomy::buildPath(const V2& from) {
       else if (i % 4 == 0) selected_.push_back(vm);
     }
     for (std::size_t idx : order) {
-      if (ring[idx].second) path_.push_back(ring[idx].first);
+      if (!ring[idx].second) continue;
+      path_.push_back(ring[idx].first);
+      pivot_.push_back(pivots[best_t][idx]);
     }
     if (!path_.empty()) pos = path_.back();
   }
@@ -244,10 +281,23 @@ void ScriptedCircuitAutonomy::step(TimeUs now, const SensorBatch& in, ActuatorCo
     last_camera_us_ = now;
   }
   const V2 pos(in.nav.north_m, in.nav.east_m);
-  while (target_ + 1 < path_.size() && (path_[target_] - pos).norm() < kLookahead_m) ++target_;
+  // Never look past a pivot: it must be reached and turned at.
+  while (target_ + 1 < path_.size() && !pivot_[target_] && (path_[target_] - pos).norm() < kLookahead_m) {
+    ++target_;
+  }
   if (path_.empty() || (target_ + 1 >= path_.size() && (path_[target_] - pos).norm() < kArrive_m)) {
     out.mission_complete = true;
     out.surge_mps = 0.0f;
+    return;
+  }
+  if (pivot_[target_] && target_ + 1 < path_.size() && (path_[target_] - pos).norm() < kPivotArrive_m) {
+    // At the corner: stop and turn in place to the next leg, then go on.
+    const V2 leg = path_[target_ + 1] - path_[target_];
+    const double want = std::atan2(leg.y(), leg.x());
+    const double err = std::remainder(want - static_cast<double>(in.nav.yaw_rad), 2.0 * M_PI);
+    out.heading_rad = static_cast<float>(want);
+    out.surge_mps = 0.0f;
+    if (std::abs(err) < kPivotAlignedRad) ++target_;
     return;
   }
   const V2 d = path_[target_] - pos;

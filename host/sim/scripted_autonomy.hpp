@@ -6,6 +6,12 @@
 // It keeps a crude sonar map (empty/occupied by ray marching, viewed from a nominal camera
 // footprint) only so that the runner, the metrics and the figures can be exercised end to end
 // before the firmware is connected. Never present its results as the firmware's.
+//
+// Corners: `arc` rounds each convex corner on a stand-off arc (the camera stays on the wall,
+// obliquely); `pivot` flies each face's stand-off line straight on past the corner by the
+// stand-off, stops, turns in place to the next face and goes on (the camera axis leaves the
+// wall instead of sweeping it). `pivot` measures what ground-truth flying can reach on the
+// views_within_5deg metric, a ceiling for the firmware's figure on the same world.
 #pragma once
 
 #include <memory>
@@ -19,7 +25,9 @@ namespace uvp::sim {
 class ScriptedCircuitAutonomy final : public Autonomy {
  public:
   // standoff_m: distance from the wall the circuit keeps (the camera sees 0.5..5 m).
-  explicit ScriptedCircuitAutonomy(const World& world, double standoff_m = 2.5);
+  enum class Corners { arc, pivot };
+  explicit ScriptedCircuitAutonomy(const World& world, double standoff_m = 2.5,
+                                   Corners corners = Corners::arc);
   ~ScriptedCircuitAutonomy() override;
 
   bool start(const MissionSetup& setup, std::string& err) override;
@@ -30,7 +38,10 @@ class ScriptedCircuitAutonomy final : public Autonomy {
   std::vector<ViewpointMark> discardedViewpoints() const override { return discarded_; }
   std::vector<Vec2f> plannedPath() const override;
   bool riskLayer(FloatLayer& out) const override;
-  std::string name() const override { return "scripted test driver (ground-truth circuit)"; }
+  std::string name() const override {
+    return corners_ == Corners::pivot ? "scripted test driver (ground-truth circuit, pivot corners)"
+                                      : "scripted test driver (ground-truth circuit)";
+  }
 
   std::size_t waypointCount() const { return path_.size(); }
 
@@ -44,7 +55,9 @@ class ScriptedCircuitAutonomy final : public Autonomy {
   double standoff_m_;
   MissionSetup setup_{};
   std::unique_ptr<Grid> grid_;
+  Corners corners_;
   std::vector<V2> path_;
+  std::vector<bool> pivot_;  // path_[i] is a corner: arrive, stop, turn to the next leg
   std::size_t target_ = 0;
   std::vector<ViewpointMark> selected_, discarded_;
   TimeUs last_camera_us_ = -1;

@@ -9,6 +9,13 @@ if(TARGET uvp-sim)
   add_test(NAME sim_cli_bad_input_exit_2
            COMMAND sh -c "mkdir -p '${_out}' && '$<TARGET_FILE:uvp-sim>' --autonomy scripted --noise loud 2>'${_out}/bad.err'; rc=$?; test $rc -eq 2 && test $(wc -l < '${_out}/bad.err') -eq 1")
   set_tests_properties(sim_cli_scripted_single_block sim_cli_bad_input_exit_2 PROPERTIES LABELS sim TIMEOUT 120)
+  # The pivot-corner test driver (ground truth, host/sim/doc/views-ceiling.md) flies each face
+  # square and turns in place past each corner: on the single block, seed 1, it must finish,
+  # cover the block and keep >= 0.70 of its frames within 5 degrees (0.80 measured; the arc
+  # driver, which rounds the corners on the wall, gets 0.53).
+  add_test(NAME sim_scripted_pivot_views
+           COMMAND sh -c "rm -rf '${_out}/scripted-pivot' && '$<TARGET_FILE:uvp-sim>' --autonomy scripted-pivot --quiet --seed 1 --out '${_out}/scripted-pivot' && '$<TARGET_FILE:check_run>' metrics '${_out}/scripted-pivot/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98 --min-views 0.70")
+  set_tests_properties(sim_scripted_pivot_views PROPERTIES LABELS sim TIMEOUT 120)
 
   # Assertions on run outputs (metrics.json keys, label grids cell by cell).
   find_package(nlohmann_json 3 REQUIRED)

@@ -2,7 +2,7 @@
 // tests/vcan/mission (host test tool).
 //
 //   check_run metrics METRICS.json [--end-reason R] [--max-collisions N] [--min-coverage X]
-//                                  [--all-structures]
+//                                  [--min-views X] [--all-structures]
 //   check_run same-labels A.labels.pgm B.labels.pgm
 //   check_run replay-identical REPLAY.json   (every recorded firmware frame was reproduced)
 //   check_run soak DIR --min-hours H --max-step-ms M   (a long run: issue 8's soak criteria)
@@ -184,6 +184,8 @@ int main(int argc, char** argv) {
         check(j.value("collisions", 1 << 30) <= std::stoi(v), "collisions <= " + v);
       } else if (k == "--min-coverage") {
         check(j.value("coverage", -1.0) >= std::stod(v), "coverage >= " + v);
+      } else if (k == "--min-views") {
+        check(j.value("views_within_5deg", -1.0) >= std::stod(v), "views_within_5deg >= " + v);
       } else {
         std::cerr << "check_run: unknown check " << k << "\n";
         return 2;
@@ -232,7 +234,7 @@ int main(int argc, char** argv) {
   } else if (a.size() == 6 && a[0] == "soak" && a[2] == "--min-hours" && a[4] == "--max-step-ms") {
     return soak(a[1], std::stod(a[3]), std::stod(a[5]));
   } else {
-    std::cerr << "usage: check_run metrics FILE [--end-reason R] [--max-collisions N] [--min-coverage X] [--all-structures]\n"
+    std::cerr << "usage: check_run metrics FILE [--end-reason R] [--max-collisions N] [--min-coverage X] [--min-views X] [--all-structures]\n"
                  "       check_run same-labels A.pgm B.pgm\n"
                  "       check_run soak DIR --min-hours H --max-step-ms M\n";
     return 2;

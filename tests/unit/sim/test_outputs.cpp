@@ -42,7 +42,7 @@ Px pixel(cairo_surface_t* s, int x, int y) {
 int run(std::vector<std::string> args) {
   std::vector<AutonomyFactory> f{{"scripted", true, [](const World& w, const CliOptions&) -> std::unique_ptr<Autonomy> {
                                     return std::make_unique<ScriptedCircuitAutonomy>(w);
-                                  }}};
+                                  }, nullptr}};
   args.insert(args.begin(), "uvp-sim");
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
