@@ -5,7 +5,8 @@
 // parameters (mostly valid; invalid ones must be refused), start and goal (mostly in the box,
 // sometimes anywhere, NaN or infinite), then up to 6 operations: a slice of 1..48 iterations,
 // a map change (a rectangle relabelled, refresh, then revalidate) or a re-start from a new
-// start point towards the same goal (which seeds the tree with the previous path).
+// start point towards the same goal (which seeds the tree with the previous path; before it,
+// a vehicle at the new start joins the old best path, PLAN-19).
 // Invariants after every operation:
 //   - RrtStar::invariantsHold(map) (tree shape, costs, every edge motion-valid);
 //   - a best path (>= 1 point) starts at the start, ends within the goal tolerance, has every segment pass
@@ -13,7 +14,10 @@
 //     least its length;
 //   - after a map change iterate() says map_changed until revalidate(); a path kept by
 //     revalidate() is valid on the new map;
-//   - start() refuses non-finite or invalid start/goal with the documented status.
+//   - start() refuses non-finite or invalid start/goal with the documented status;
+//   - joinPathFrom from the new start to the old best path: a joined path starts there, fits,
+//     has every segment valid and the sum of segmentCost as its cost; "no valid join" only
+//     when no waypoint is in valid reach.
 // fuzz-libs: uvp_plan
 #include <chrono>
 #include <cmath>
@@ -24,6 +28,7 @@
 #include <new>
 
 #include "firmware/core/common/grid.hpp"
+#include "firmware/core/plan/path_join.hpp"
 #include "firmware/core/plan/risk_map.hpp"
 #include "firmware/core/plan/rrt_star.hpp"
 #include "tests/fuzz/fuzz_input.hpp"
@@ -89,6 +94,40 @@ void checkPlan(const RrtStar& rrt, const RiskMap& map) {
   UVP_FUZZ_CHECK(std::fabs(p.cost - cost) <= 1e-4f * cost + 1e-4f);
   UVP_FUZZ_CHECK(p.cost >= p.lengthM() * (1.0f - 1e-5f));
   UVP_FUZZ_CHECK(rrt.bestCost() == p.cost);
+}
+
+// A vehicle at `from` joins the valid path `path` (PLAN-19): a defined answer; a joined path
+// starts at `from`, fits, has every segment valid and its cost the sum of segmentCost.
+void checkJoin(const RiskMap& map, const Vec2f& from, const Path& path) {
+  Path out;
+  const JoinResult r = joinPathFrom(map, from, path, out);
+  if (!isFinite(from) || path.empty()) {
+    UVP_FUZZ_CHECK(r == JoinResult::bad_input);
+    return;
+  }
+  if (r == JoinResult::at_start) {
+    UVP_FUZZ_CHECK((path.points_ne[0] - from).norm() <= kJoinAtStartM);
+    UVP_FUZZ_CHECK(out.points_ne.size() == path.points_ne.size());
+    return;
+  }
+  if (r == JoinResult::no_valid_join) {
+    // Only when no waypoint the joined path could hold is in valid reach.
+    const std::size_t n = path.points_ne.size();
+    for (std::size_t j = n + 1 > config::kMaxPathPoints ? 1 : 0; j < n; ++j) {
+      UVP_FUZZ_CHECK(!map.motionValid(from, path.points_ne[j]));
+    }
+    return;
+  }
+  UVP_FUZZ_CHECK(r == JoinResult::joined);
+  UVP_FUZZ_CHECK(out.points_ne.size() >= 2 && out.points_ne.size() <= config::kMaxPathPoints);
+  UVP_FUZZ_CHECK(out.points_ne[0] == from);
+  float cost = 0.0f;
+  for (std::size_t i = 1; i < out.points_ne.size(); ++i) {
+    UVP_FUZZ_CHECK(map.motionValid(out.points_ne[i - 1], out.points_ne[i]));
+    cost += map.segmentCost(out.points_ne[i - 1], out.points_ne[i]);
+  }
+  UVP_FUZZ_CHECK(std::fabs(out.cost - cost) <= 1e-4f * cost + 1e-4f);
+  UVP_FUZZ_CHECK(out.points_ne.back() == path.points_ne.back());
 }
 
 }  // namespace
@@ -224,6 +263,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const Vec2f old_start = rrt->startPoint();
         start = fuzzPoint(in, geo);
         if ((k & 0x80u) != 0) start = old_start;
+        if (had) checkJoin(g_risk, start, rrt->bestPath());
         st = rrt->start(g_risk, start, goal, seed + 1u);
         if (st != RrtStatus::ok) {
           rrt->~RrtStar();

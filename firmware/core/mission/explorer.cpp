@@ -381,7 +381,7 @@ bool Explorer::findValidStart(const Vec2f& near_ne, Vec2f& start_ne) const {
   // Rings of 16 directions every half cell out to 3 m: the nearest valid point, if any.
   constexpr int kDirections = 16;
   const float step_m = 0.5f * grid_.geometry().resolution_m;
-  const int rings = static_cast<int>(std::ceil(3.0f / step_m));
+  const int rings = static_cast<int>(std::ceil(kEscapeRadiusM / step_m));
   for (int r = 1; r <= rings; ++r) {
     const float radius = static_cast<float>(r) * step_m;
     for (int d = 0; d < kDirections; ++d) {
@@ -489,6 +489,16 @@ void Explorer::planSlice(TimeUs now_us, const Pose2& pose, std::uint32_t planner
       flown_path_.cost += risk_.segmentCost(flown_path_.points_ne.back(), target_.position_ne);
       (void)flown_path_.points_ne.push_back(target_.position_ne);  // room checked above
     }
+    if (!joinFromVehicle(pose)) {
+      // The vehicle flew on while this was planned and no waypoint of the new path is in
+      // valid reach from where it is now: stop and plan from here.
+      ++counters_.stale_plan_restarts;
+      replanning_ = false;
+      los_.stop();
+      motion_ = Motion::hold;
+      startPlanning(now_us, pose);
+      return;
+    }
     const float final_heading = target_is_search_ ? NAN : target_.heading_rad;
     replanning_ = false;
     if (los_.follow(flown_path_, final_heading) == LosError::ok) {
@@ -501,6 +511,20 @@ void Explorer::planSlice(TimeUs now_us, const Pose2& pose, std::uint32_t planner
              (slice.status == RrtStatus::pool_full && !planner_.hasSolution())) {
     abandonTarget(now_us);
   }
+}
+
+bool Explorer::joinFromVehicle(const Pose2& pose) {
+  const Vec2f& here = pose.position_ne;
+  if (flown_path_.empty()) return false;
+  if (!risk_.stateValid(here)) {
+    // Too close to an obstacle (drift, a fresh detection): no motion from here is valid. The
+    // plan then begins at the escape point findValidStart chose (MIS-07), which the vehicle
+    // must still be near for the escape to be the one planned.
+    return (flown_path_.points_ne[0] - here).norm() <= kEscapeRadiusM + kJoinAtStartM;
+  }
+  const JoinResult r = joinPathFrom(risk_, here, flown_path_, flown_path_);
+  if (r == JoinResult::joined) ++counters_.paths_joined;
+  return r == JoinResult::at_start || r == JoinResult::joined;
 }
 
 void Explorer::updateMotion(TimeUs now_us, const Pose2& pose, std::uint32_t planner_iterations,

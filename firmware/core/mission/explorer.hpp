@@ -18,6 +18,7 @@
 #include "firmware/core/control/los_controller.hpp"
 #include "firmware/core/map/occupancy_mapper.hpp"
 #include "firmware/core/plan/path.hpp"
+#include "firmware/core/plan/path_join.hpp"
 #include "firmware/core/plan/risk_map.hpp"
 #include "firmware/core/plan/rrt_star.hpp"
 #include "firmware/core/view/next_best_view.hpp"
@@ -154,6 +155,8 @@ struct ExplorerCounters {
   std::uint64_t paths_flown = 0;
   std::uint64_t paths_invalidated = 0;    // the followed path became invalid on a new map
   std::uint64_t start_escapes = 0;        // planned from a nearby valid point (start invalid)
+  std::uint64_t paths_joined = 0;         // a new path joined from where the vehicle had got to
+  std::uint64_t stale_plan_restarts = 0;  // a new path no valid motion reached: planned again
   std::uint64_t planner_errors = 0;
   std::uint64_t fallback_viewpoints = 0;  // camera viewpoints added for stuck structures
   std::uint64_t wide_frontier_viewpoints = 0;  // end-game range viewpoints (VIEW-25, MIS-14)
@@ -197,6 +200,11 @@ class Explorer final : public MissionCore {
   void startPlanning(TimeUs now_us, const Pose2& pose);
   void planSlice(TimeUs now_us, const Pose2& pose, std::uint32_t planner_iterations);
   bool findValidStart(const Vec2f& near_ne, Vec2f& start_ne) const;
+  // findValidStart's search radius: an escape leads at most this far [m].
+  static constexpr float kEscapeRadiusM = 3.0f;
+  // MIS-15: makes flown_path_ start where the vehicle is, through a valid motion. False when no
+  // waypoint can be reached that way (the caller plans again from here).
+  bool joinFromVehicle(const Pose2& pose);
   static constexpr std::int32_t kSearchTilesPerSide = 16;  // search lattice: at most 16 x 16 tiles
   // The next search point not yet visited (false when all are); marks it visited.
   bool nextSearchPoint(const Pose2& pose, Vec2f& point);

@@ -320,3 +320,44 @@ TEST_CASE("MIS-13 a viewpoint is marked reached only where the vehicle has been"
   CHECK(reached_checked >= 3);
   CHECK(worst_m <= allowed_m);
 }
+
+TEST_CASE("MIS-15 a path planned while the vehicle moved is flown from where the vehicle is",
+          "[mission]") {
+  // A starved planner (2 iterations per tick: about 15 s per plan) and a vehicle pushed 3 m
+  // east while the first plan is made, as a current or a navigation jump would. The plan
+  // starts where the vehicle was; the path the vehicle flies must start where it is, and every
+  // segment of it must be a valid motion on the map it is adopted on.
+  BlockScene scene;
+  bool pushed = false;
+  int adopted = 0;
+  std::uint64_t flown_before = 0;
+  for (int k = 0; k < 3000 && adopted < 3; ++k) {
+    scene.sense(k);
+    const Vec2f here = scene.position();
+    scene.decide(k, 2);
+    const ExplorerCounters& c = g_explorer.counters();
+    if (!pushed && c.targets_chosen >= 1 && c.paths_flown == 0) {
+      scene.v.nav.east_m += 3.0f;  // while planning: the vehicle holds, so the push is all
+      pushed = true;
+    }
+    if (c.paths_flown != flown_before) {
+      flown_before = c.paths_flown;
+      ++adopted;
+      const auto& pts = g_explorer.flownPath().points_ne;
+      REQUIRE(pts.size() >= 2);
+      if (g_explorer.riskMap().stateValid(here)) {
+        CHECK((pts[0] - here).norm() <= kJoinAtStartM);
+        for (std::size_t i = 1; i < pts.size(); ++i) {
+          CHECK(g_explorer.riskMap().motionValid(pts[i - 1], pts[i]));
+        }
+      }
+    }
+    scene.move();
+  }
+  const ExplorerCounters& c = g_explorer.counters();
+  INFO("flown " << c.paths_flown << " joined " << c.paths_joined << " restarts "
+                << c.stale_plan_restarts);
+  REQUIRE(pushed);
+  REQUIRE(adopted >= 1);
+  CHECK(c.paths_joined + c.stale_plan_restarts >= 1);  // the push was noticed
+}

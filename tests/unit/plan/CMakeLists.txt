@@ -1,1 +1,1 @@
-uvp_add_unit_test(test_plan test_risk_map.cpp test_rrt_star.cpp LIBS uvp_plan)
+uvp_add_unit_test(test_plan test_risk_map.cpp test_rrt_star.cpp test_path_join.cpp LIBS uvp_plan)
