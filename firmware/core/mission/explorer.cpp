@@ -513,6 +513,19 @@ void Explorer::planSlice(TimeUs now_us, const Pose2& pose, std::uint32_t planner
   }
 }
 
+float Explorer::guardedSurge(const Pose2& pose, const LosOutput& lo) {
+  const float err = std::fabs(wrapPi(lo.heading_rad - pose.yaw_rad));
+  if (!(lo.surge_mps > 0.0f) || err <= tuning_.aligned_heading_rad) return lo.surge_mps;
+  // Still turning towards the path: the vehicle runs along its bow, not along the checked path,
+  // for as long as the turn takes. Allow it only when that straight run is a valid motion.
+  const float yaw_rate = spec_.vehicle.max_yaw_rate_rad_s;
+  const float turn_s = yaw_rate > 0.0f ? err / yaw_rate : 0.0f;
+  const Vec2f ahead = pose.position_ne + (lo.surge_mps * turn_s) * headingVector(pose.yaw_rad);
+  if (risk_.motionValid(pose.position_ne, ahead)) return lo.surge_mps;
+  ++counters_.turn_in_place_holds;
+  return 0.0f;
+}
+
 bool Explorer::joinFromVehicle(const Pose2& pose) {
   const Vec2f& here = pose.position_ne;
   if (flown_path_.empty()) return false;
@@ -555,7 +568,7 @@ void Explorer::updateMotion(TimeUs now_us, const Pose2& pose, std::uint32_t plan
       if (replanning_) planSlice(now_us, pose, planner_iterations);
       if (motion_ != Motion::following) break;  // the new plan failed: target abandoned
       const LosOutput lo = los_.update(pose, dt_s);
-      out.surge_mps = lo.surge_mps;
+      out.surge_mps = guardedSurge(pose, lo);
       out.heading_rad = lo.heading_rad;
       hold_heading_rad_ = lo.heading_rad;
       if (lo.status == LosStatus::reached && replanning_) {

@@ -141,6 +141,9 @@ struct ExplorerTuning {
   float replan_target_shift_m = 1.0f;    // a kept viewpoint that crept farther is re-planned to
   float initial_scan_turn_rad = kTwoPi;  // turn in place at start so the sonar sees all round
   float camera_depth_tolerance_m = 0.5f; // camera footprints count only near mission depth
+  // Heading error up to which the LOS surge is flown without a check of the run along the bow
+  // (MIS-16): within it the vehicle moves along the path it follows.
+  float aligned_heading_rad = degToRad(20.0f);
 };
 
 // Counters of the explorer's own decisions (the units keep theirs).
@@ -157,6 +160,7 @@ struct ExplorerCounters {
   std::uint64_t start_escapes = 0;        // planned from a nearby valid point (start invalid)
   std::uint64_t paths_joined = 0;         // a new path joined from where the vehicle had got to
   std::uint64_t stale_plan_restarts = 0;  // a new path no valid motion reached: planned again
+  std::uint64_t turn_in_place_holds = 0;  // ticks the surge was held at 0 by MIS-16
   std::uint64_t planner_errors = 0;
   std::uint64_t fallback_viewpoints = 0;  // camera viewpoints added for stuck structures
   std::uint64_t wide_frontier_viewpoints = 0;  // end-game range viewpoints (VIEW-25, MIS-14)
@@ -205,6 +209,9 @@ class Explorer final : public MissionCore {
   // MIS-15: makes flown_path_ start where the vehicle is, through a valid motion. False when no
   // waypoint can be reached that way (the caller plans again from here).
   bool joinFromVehicle(const Pose2& pose);
+  // MIS-16: the LOS surge, or 0 while the heading is more than aligned_heading_rad off and the
+  // straight run along the bow until aligned is not a valid motion (turn in place instead).
+  float guardedSurge(const Pose2& pose, const LosOutput& lo);
   static constexpr std::int32_t kSearchTilesPerSide = 16;  // search lattice: at most 16 x 16 tiles
   // The next search point not yet visited (false when all are); marks it visited.
   bool nextSearchPoint(const Pose2& pose, Vec2f& point);

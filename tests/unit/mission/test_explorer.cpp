@@ -361,3 +361,45 @@ TEST_CASE("MIS-15 a path planned while the vehicle moved is flown from where the
   REQUIRE(adopted >= 1);
   CHECK(c.paths_joined + c.stale_plan_restarts >= 1);  // the push was noticed
 }
+
+TEST_CASE("MIS-16 a vehicle still turning onto its path never runs its bow into a wall",
+          "[mission]") {
+  // The block scene, the vehicle pushed 1.2 m from the block's south face with its bow at it
+  // whenever a new path has just been adopted: the path leads away, and until the vehicle has
+  // turned the LOS surge would carry it along its bow, towards the wall. Whenever the vehicle
+  // is told to move while more than aligned_heading_rad off the LOS heading, the straight run
+  // along its bow for the time the turn takes must be a valid motion.
+  BlockScene scene;
+  const float aligned = g_explorer.tuning().aligned_heading_rad;
+  const float yaw_rate = wallSpec().vehicle.max_yaw_rate_rad_s;
+  std::uint64_t flown_before = 0;
+  int pushes = 0, unguarded = 0;
+  for (int k = 0; k < 4000 && pushes < 6; ++k) {
+    scene.sense(k);
+    const Pose2 pose{scene.position(), scene.v.nav.yaw_rad};  // what the explorer decides on
+    scene.decide(k, 100);
+    const float err = std::fabs(wrapPi(scene.out.heading_rad - pose.yaw_rad));
+    if (scene.out.surge_mps > 0.0f && err > aligned) {
+      const Vec2f ahead =
+          pose.position_ne + (scene.out.surge_mps * err / yaw_rate) * headingVector(pose.yaw_rad);
+      if (!g_explorer.riskMap().motionValid(pose.position_ne, ahead)) ++unguarded;
+    }
+    const ExplorerCounters& c = g_explorer.counters();
+    if (c.paths_flown != flown_before) {
+      flown_before = c.paths_flown;
+      // South face at north 6: the centre 2.0 m out (1.2 m of water beyond the vehicle circle),
+      // the bow 30 degrees off the face's normal, towards it.
+      scene.v.nav.north_m = 4.0f;
+      scene.v.nav.east_m = -4.0f + static_cast<float>(pushes);
+      scene.v.nav.yaw_rad = degToRad(pushes % 2 == 0 ? 30.0f : -30.0f);
+      ++pushes;
+      continue;  // pushed: no move this tick
+    }
+    scene.move();
+  }
+  const ExplorerCounters& c = g_explorer.counters();
+  INFO("pushes " << pushes << " holds " << c.turn_in_place_holds << " flown " << c.paths_flown);
+  REQUIRE(pushes >= 2);
+  CHECK(unguarded == 0);
+  CHECK(c.turn_in_place_holds >= 1);  // the guard was needed, not merely never asked
+}
