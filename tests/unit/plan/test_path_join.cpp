@@ -92,7 +92,7 @@ TEST_CASE("PLAN-19 a vehicle ahead on the route joins the cheapest reachable way
   REQUIRE(out.points_ne.size() == 3);
   CHECK(out.points_ne[1] == path.points_ne[1]);
   // The joined path is the cheapest of the valid joins.
-  float back_via_start = g_risk.segmentCost(from, path.points_ne[0]) + path.cost;
+  const float back_via_start = g_risk.segmentCost(from, path.points_ne[0]) + path.cost;
   CHECK(out.cost < back_via_start);
   // In place: out may be the path itself.
   Path same = path;
