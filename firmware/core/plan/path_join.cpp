@@ -39,7 +39,7 @@ JoinResult joinPathFrom(const RiskMap& map, const Vec2f& from_ne, const Path& pa
     best_j = j;
   }
   if (best_j >= n) return JoinResult::no_valid_join;
-  // Copy the tail first (out may alias path; the tail only moves towards the front or by one).
+  // Built apart and then copied, because out may alias path.
   Path joined;
   (void)joined.points_ne.push_back(from_ne);  // n - best_j + 1 <= capacity: all fit
   for (std::size_t j = best_j; j < n; ++j) (void)joined.points_ne.push_back(path.points_ne[j]);
