@@ -45,5 +45,11 @@ int main(int argc, char** argv) {
         return std::make_unique<ScriptedCircuitAutonomy>(w, 2.5, ScriptedCircuitAutonomy::Corners::pivot);
       },
       nullptr});
+  factories.push_back(AutonomyFactory{
+      "scripted-wide-pivot", true,
+      [](const World& w, const CliOptions&) -> std::unique_ptr<Autonomy> {
+        return std::make_unique<ScriptedCircuitAutonomy>(w, 2.5, ScriptedCircuitAutonomy::Corners::wide_pivot);
+      },
+      nullptr});
   return runCli(argc, argv, factories);
 }

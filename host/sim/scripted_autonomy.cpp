@@ -18,7 +18,11 @@ constexpr double kPivotAlignedRad = 2.0 * M_PI / 180.0;
 
 ScriptedCircuitAutonomy::ScriptedCircuitAutonomy(const World& world, double standoff_m,
                                                  Corners corners)
-    : world_(world), standoff_m_(standoff_m), corners_(corners) {}
+    : world_(world),
+      standoff_m_(standoff_m),
+      // Beyond the camera's range from the corner, by 0.7 m for the navigation drift.
+      pivot_distance_m_(world.camera.max_range_m + 0.7),
+      corners_(corners) {}
 ScriptedCircuitAutonomy::~ScriptedCircuitAutonomy() = default;
 
 bool ScriptedCircuitAutonomy::start(const MissionSetup& setup, std::string& err) {
@@ -92,7 +96,7 @@ void ScriptedCircuitAutonomy::buildPath(const V2& from) {
         const V2 dnext = forward ? V2(p.vertexAfter(inext) - p.vertex(inext)) : V2(p.vertex(inext) - p.vertexAfter(inext));
         // Convex corner: the next edge bends back toward the structure.
         const bool convex = nrm.dot(dnext) < -1e-9;
-        if (corners_ == Corners::pivot) {
+        if (corners_ != Corners::arc) {
           // The face's stand-off line, from where the previous leg left off to the corner's
           // pivot: past a convex corner by the stand-off (where the next face's line starts),
           // at a reflex corner where the two stand-off lines meet.
@@ -108,14 +112,35 @@ void ScriptedCircuitAutonomy::buildPath(const V2& from) {
             return (standoff_m_ - (a + standoff_m_ * nrm - corner).dot(other_normal)) / denom;
           };
           const bool prev_convex = nprev.dot(u) < -1e-9;  // the corner at a, as `convex` at b
-          const double t0 = prev_convex ? -standoff_m_ : meet(a, nprev);
-          const double t1 = convex ? len + standoff_m_ : meet(b, n2);
+          // wide_pivot: the line starts at the face's end (the leg from the previous pivot
+          // arrives there) and runs on past the far end by the LOS lookahead, so that the
+          // outward turn toward the pivot begins beyond the face.
+          // A wide pivot lies on the exterior bisector of the corner, pivot_distance_m_ from
+          // it: the nearest point of either face is then the corner itself, beyond the camera's
+          // range. It is used where it is a valid place for the vehicle; else the plain pivot.
+          auto widePivot = [&](const V2& corner, const V2& n_in, const V2& n_out, V2& at) {
+            const V2 m = n_in + n_out;
+            if (m.norm() < 1e-9) return false;
+            at = corner + pivot_distance_m_ * (m / m.norm());
+            return box.contains(at, -margin) && scene.signedDistance(at) >= min_clear;
+          };
+          V2 pivot_here, pivot_prev;
+          const bool wide_end = corners_ == Corners::wide_pivot && convex && widePivot(b, nrm, n2, pivot_here);
+          const bool wide_start =
+              corners_ == Corners::wide_pivot && prev_convex && widePivot(a, nprev, nrm, pivot_prev);
+          const double t0 = prev_convex ? (wide_start ? 0.0 : -standoff_m_) : meet(a, nprev);
+          const double t1 = convex ? len + (wide_end ? kLookahead_m : standoff_m_) : meet(b, n2);
           const int steps = std::max(1, static_cast<int>(std::ceil((t1 - t0) / kWaypointSpacing_m)));
           for (int s = 0; s <= steps; ++s) {
             const double t = t0 + (t1 - t0) * static_cast<double>(s) / steps;
             r.push_back({a + t * u + standoff_m_ * nrm, true});
             h.push_back(std::atan2(u.y(), u.x()));
-            piv.push_back(s == steps);
+            piv.push_back(s == steps && !wide_end);
+          }
+          if (wide_end) {
+            r.push_back({pivot_here, true});
+            h.push_back(std::atan2(u.y(), u.x()));
+            piv.push_back(true);
           }
           continue;
         }
@@ -175,8 +200,23 @@ void ScriptedCircuitAutonomy::buildPath(const V2& from) {
     std::vector<std::size_t> order;
     if (gap_len == 0) {
       // Closed circuit: enter at the nearest point reachable in a straight line, go round, close.
-      const std::size_t s0 = best_i;
-      for (std::size_t i = 0; i <= n + 2; ++i) order.push_back((s0 + i) % n);
+      std::size_t s0 = best_i;
+      std::size_t extra = 2;
+      if (corners_ == Corners::wide_pivot) {
+        // Enter at the pivot nearest the vehicle and close the circuit there: the camera then
+        // meets the first face from its extension line, as every other face.
+        double best_pivot_d = std::numeric_limits<double>::infinity();
+        for (std::size_t i = 0; i < n; ++i) {
+          if (!ring[i].second || !pivots[best_t][i] || !clearTransit(pos, ring[i].first)) continue;
+          const double d = (ring[i].first - pos).norm();
+          if (d < best_pivot_d) {
+            best_pivot_d = d;
+            s0 = i;
+          }
+        }
+        extra = 0;
+      }
+      for (std::size_t i = 0; i <= n + extra; ++i) order.push_back((s0 + i) % n);
     } else {
       for (std::size_t i = 0; i < n - gap_len; ++i) order.push_back((gap_end + i) % n);
     }

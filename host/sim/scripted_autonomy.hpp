@@ -10,8 +10,10 @@
 // Corners: `arc` rounds each convex corner on a stand-off arc (the camera stays on the wall,
 // obliquely); `pivot` flies each face's stand-off line straight on past the corner by the
 // stand-off, stops, turns in place to the next face and goes on (the camera axis leaves the
-// wall instead of sweeping it). `pivot` measures what ground-truth flying can reach on the
-// views_within_5deg metric, a ceiling for the firmware's figure on the same world.
+// wall instead of sweeping it); `wide_pivot` turns instead on the corner's exterior bisector,
+// beyond camera range from it, so that no frame of the turn sees either face, and enters and
+// closes each circuit at such a pivot. They measure what ground-truth flying can reach on the
+// views_within_5deg metric on a world (host/sim/doc/views-ceiling.md).
 #pragma once
 
 #include <memory>
@@ -25,7 +27,7 @@ namespace uvp::sim {
 class ScriptedCircuitAutonomy final : public Autonomy {
  public:
   // standoff_m: distance from the wall the circuit keeps (the camera sees 0.5..5 m).
-  enum class Corners { arc, pivot };
+  enum class Corners { arc, pivot, wide_pivot };
   explicit ScriptedCircuitAutonomy(const World& world, double standoff_m = 2.5,
                                    Corners corners = Corners::arc);
   ~ScriptedCircuitAutonomy() override;
@@ -39,8 +41,13 @@ class ScriptedCircuitAutonomy final : public Autonomy {
   std::vector<Vec2f> plannedPath() const override;
   bool riskLayer(FloatLayer& out) const override;
   std::string name() const override {
-    return corners_ == Corners::pivot ? "scripted test driver (ground-truth circuit, pivot corners)"
-                                      : "scripted test driver (ground-truth circuit)";
+    switch (corners_) {
+      case Corners::pivot: return "scripted test driver (ground-truth circuit, pivot corners)";
+      case Corners::wide_pivot:
+        return "scripted test driver (ground-truth circuit, pivots out of camera range)";
+      case Corners::arc: break;
+    }
+    return "scripted test driver (ground-truth circuit)";
   }
 
   std::size_t waypointCount() const { return path_.size(); }
@@ -53,6 +60,7 @@ class ScriptedCircuitAutonomy final : public Autonomy {
 
   const World& world_;
   double standoff_m_;
+  double pivot_distance_m_;  // wide_pivot: from the corner, on its exterior bisector
   MissionSetup setup_{};
   std::unique_ptr<Grid> grid_;
   Corners corners_;

@@ -15,7 +15,11 @@ if(TARGET uvp-sim)
   # driver, which rounds the corners on the wall, gets 0.53).
   add_test(NAME sim_scripted_pivot_views
            COMMAND sh -c "rm -rf '${_out}/scripted-pivot' && '$<TARGET_FILE:uvp-sim>' --autonomy scripted-pivot --quiet --seed 1 --out '${_out}/scripted-pivot' && '$<TARGET_FILE:check_run>' metrics '${_out}/scripted-pivot/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98 --min-views 0.70")
-  set_tests_properties(sim_scripted_pivot_views PROPERTIES LABELS sim TIMEOUT 120)
+  # The wide-pivot driver turns where the camera cannot see either face: >= 0.90 (0.962
+  # measured; views-ceiling.md has seeds 1-10 of every sample world).
+  add_test(NAME sim_scripted_wide_pivot_views
+           COMMAND sh -c "rm -rf '${_out}/scripted-wide-pivot' && '$<TARGET_FILE:uvp-sim>' --autonomy scripted-wide-pivot --quiet --seed 1 --out '${_out}/scripted-wide-pivot' && '$<TARGET_FILE:check_run>' metrics '${_out}/scripted-wide-pivot/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98 --min-views 0.90")
+  set_tests_properties(sim_scripted_pivot_views sim_scripted_wide_pivot_views PROPERTIES LABELS sim TIMEOUT 120)
 
   # Assertions on run outputs (metrics.json keys, label grids cell by cell).
   find_package(nlohmann_json 3 REQUIRED)
