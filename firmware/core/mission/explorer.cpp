@@ -192,6 +192,8 @@ void Explorer::viewCycle(TimeUs now_us, const Pose2& pose) {
   if (!risk_.reachableKnown() || !risk_.reachable(pose.position_ne)) {
     (void)risk_.computeReachable(pose.position_ne);  // false only outside the box: all kept
   }
+  // And through water the sonar has seen (MIS-17): labels change with every beam, so each cycle.
+  (void)risk_.computeWaterReachable(pose.position_ne, grid_);  // false: unknown, all kept
   dropUnreachableViewpoints();
   // A structure without a fresh camera viewpoint -- all visited without resolving them, or all
   // dropped as unreachable -- is stuck: widen its candidates to every unviewed surface cell
@@ -256,7 +258,8 @@ void Explorer::viewCycle(TimeUs now_us, const Pose2& pose) {
 
 void Explorer::dropUnreachableViewpoints() {
   for (std::size_t i = viewpoints_.size(); i-- > 0;) {  // bound: the set's size
-    if (!risk_.reachable(viewpoints_[i].position_ne)) {
+    const Vec2f& p = viewpoints_[i].position_ne;
+    if (!risk_.reachable(p) || !risk_.waterReachable(p)) {
       viewpoints_.swapRemove(i);
       ++counters_.viewpoints_unreachable;
     }

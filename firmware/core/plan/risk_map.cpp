@@ -198,30 +198,27 @@ RiskMapError RiskMap::refreshIfChanged(const Grid& grid, bool& refreshed) {
   return e;
 }
 
-bool RiskMap::computeReachable(const Vec2f& from_ne) {
-  if (!ready_ || !isFinite(from_ne)) return false;
-  reach_revision_ = revision_ - 1u;  // unknown until this computation succeeds
+template <typename Admit>
+bool RiskMap::flood(const Vec2f& from_ne, std::uint8_t bit, Admit&& admit) {
   const CellCoord from = geometry_.cellOf(from_ne);
   if (!geometry_.inBounds(from)) return false;
   const std::int32_t rows = geometry_.cells_north;
   const std::int32_t cols = geometry_.cells_east;
   const std::int32_t n = geometry_.cellCount();
-  const float passable_m = params_.vehicle_radius_m;
-  auto passable = [&](std::int32_t r, std::int32_t c) {
-    return r >= 0 && c >= 0 && r < rows && c < cols &&
-           dist_m_[static_cast<std::size_t>(r * cols + c)] > passable_m;
+  auto admitted = [&](std::int32_t r, std::int32_t c) {
+    return r >= 0 && c >= 0 && r < rows && c < cols && admit(r * cols + c);
   };
-  // The seed: the vehicle's cell, or when that is not passable (the vehicle, or its drifting
-  // estimate, is close to a wall) the nearest passable cell within kReachSeedSearchCells
+  // The seed: the vehicle's cell, or when that is not admitted (the vehicle, or its drifting
+  // estimate, is close to a wall) the nearest admitted cell within kReachSeedSearchCells
   // (square rings, nearest first). None: unknown, nothing is declared unreachable.
   CellCoord seed = from;
-  bool found = passable(from.north, from.east);
+  bool found = admitted(from.north, from.east);
   for (std::int32_t ring = 1; ring <= kReachSeedSearchCells && !found; ++ring) {
     float best = INFINITY;
     for (std::int32_t dr = -ring; dr <= ring; ++dr) {
       for (std::int32_t dc = -ring; dc <= ring; ++dc) {
         if (std::max(std::abs(dr), std::abs(dc)) != ring) continue;  // the ring only
-        if (!passable(from.north + dr, from.east + dc)) continue;
+        if (!admitted(from.north + dr, from.east + dc)) continue;
         const float d2 = static_cast<float>(dr * dr + dc * dc);
         if (d2 < best) {
           best = d2;
@@ -232,10 +229,13 @@ bool RiskMap::computeReachable(const Vec2f& from_ne) {
     }
   }
   if (!found) return false;
-  for (std::int32_t i = 0; i < n; ++i) reached_[static_cast<std::size_t>(i)] = 0u;
+  const std::uint8_t keep = static_cast<std::uint8_t>(~bit);
+  for (std::int32_t i = 0; i < n; ++i) {
+    reached_[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(reached_[static_cast<std::size_t>(i)] & keep);
+  }
   std::int32_t head = 0, tail = 0;
   const std::int32_t seed_index = geometry_.indexOf(seed);
-  reached_[static_cast<std::size_t>(seed_index)] = 1u;
+  reached_[static_cast<std::size_t>(seed_index)] |= bit;
   flood_queue_[static_cast<std::size_t>(tail++)] = seed_index;
   // Bound: each cell is queued at most once (marked when queued), so head < tail <= n.
   while (head < tail) {
@@ -244,21 +244,56 @@ bool RiskMap::computeReachable(const Vec2f& from_ne) {
     const std::int32_t neighbours[4] = {r > 0 ? i - cols : -1, r + 1 < rows ? i + cols : -1,
                                         c > 0 ? i - 1 : -1, c + 1 < cols ? i + 1 : -1};
     for (const std::int32_t j : neighbours) {
-      if (j < 0 || reached_[static_cast<std::size_t>(j)] != 0u) continue;
-      if (!(dist_m_[static_cast<std::size_t>(j)] > passable_m)) continue;
-      reached_[static_cast<std::size_t>(j)] = 1u;
+      if (j < 0 || (reached_[static_cast<std::size_t>(j)] & bit) != 0u) continue;
+      if (!admit(j)) continue;
+      reached_[static_cast<std::size_t>(j)] |= bit;
       flood_queue_[static_cast<std::size_t>(tail++)] = j;
     }
   }
+  return true;
+}
+
+bool RiskMap::computeReachable(const Vec2f& from_ne) {
+  if (!ready_ || !isFinite(from_ne)) return false;
+  reach_revision_ = revision_ - 1u;  // unknown until this computation succeeds
+  const float passable_m = params_.vehicle_radius_m;
+  auto passable = [&](std::int32_t i) { return dist_m_[static_cast<std::size_t>(i)] > passable_m; };
+  if (!flood(from_ne, kReachedAny, passable)) return false;
   reach_revision_ = revision_;
   return true;
+}
+
+bool RiskMap::computeWaterReachable(const Vec2f& from_ne, const Grid& grid) {
+  if (!ready_ || !isFinite(from_ne)) return false;
+  water_reach_revision_ = revision_ - 1u;  // unknown until this computation succeeds
+  const GridGeometry& g = grid.geometry();
+  if (!grid.configured() || g.cells_north != geometry_.cells_north ||
+      g.cells_east != geometry_.cells_east) {
+    return false;
+  }
+  const float passable_m = params_.vehicle_radius_m;
+  auto water = [&](std::int32_t i) {
+    return dist_m_[static_cast<std::size_t>(i)] > passable_m && grid.cell(i).label == CellLabel::empty;
+  };
+  if (!flood(from_ne, kReachedWater, water)) return false;
+  water_reach_revision_ = revision_;
+  return true;
+}
+
+bool RiskMap::waterReachable(const Vec2f& p_ne) const {
+  if (!waterReachableKnown()) return true;
+  if (!isFinite(p_ne)) return false;
+  const CellCoord c = geometry_.cellOf(p_ne);
+  return geometry_.inBounds(c) &&
+         (reached_[static_cast<std::size_t>(geometry_.indexOf(c))] & kReachedWater) != 0u;
 }
 
 bool RiskMap::reachable(const Vec2f& p_ne) const {
   if (!reachableKnown()) return true;
   if (!isFinite(p_ne)) return false;
   const CellCoord c = geometry_.cellOf(p_ne);
-  return geometry_.inBounds(c) && reached_[static_cast<std::size_t>(geometry_.indexOf(c))] != 0u;
+  return geometry_.inBounds(c) &&
+         (reached_[static_cast<std::size_t>(geometry_.indexOf(c))] & kReachedAny) != 0u;
 }
 
 __attribute__((always_inline)) inline float RiskMap::interpolatedCentreDistM(const Vec2f& p) const {

@@ -155,6 +155,19 @@ class RiskMap {
   bool reachable(const Vec2f& p_ne) const;
   bool reachableKnown() const { return ready_ && reach_revision_ == revision_; }
 
+  // Reachability through known water (PLAN-20): the same flood, through the passable cells that
+  // `grid` labels empty only (the sonar has seen water there), from the vehicle's cell or the
+  // nearest such cell within kReachSeedSearchCells. A pocket of water the sonar cleared inside a
+  // structure (missed echoes through a wall not yet confirmed) is reachable() while the
+  // structure's far side is unseen, since unseen cells are passable; it is not water-reachable,
+  // being walled off from the vehicle's water. `grid` must have the geometry of the last
+  // refresh (its labels may be newer). O(cells) with the same fixed queue; its own result bit,
+  // so reachable() is unchanged. False, and unknown (waterReachable() true everywhere), under
+  // the conditions of computeReachable, for another geometry, or with no seed cell near.
+  bool computeWaterReachable(const Vec2f& from_ne, const Grid& grid);
+  bool waterReachable(const Vec2f& p_ne) const;
+  bool waterReachableKnown() const { return ready_ && water_reach_revision_ == revision_; }
+
   // Obstacle mask as the last refresh saw it (out-of-bounds reads false).
   bool obstacleAt(const CellCoord& c) const {
     return geometry_.inBounds(c) && obstacle_[static_cast<std::size_t>(geometry_.indexOf(c))] != 0;
@@ -183,11 +196,19 @@ class RiskMap {
   std::array<float, static_cast<std::size_t>(config::kMaxGridCells)> dist_m_{};
   // Per cell: 1 if the cell was an obstacle at the last refresh.
   std::array<std::uint8_t, static_cast<std::size_t>(config::kMaxGridCells)> obstacle_{};
-  // Per cell: 1 if reached by the last computeReachable (valid while reach_revision_ == revision_).
+  // Per cell: kReachedAny if reached by the last computeReachable (valid while reach_revision_
+  // == revision_), kReachedWater by the last computeWaterReachable (water_reach_revision_).
+  static constexpr std::uint8_t kReachedAny = 1u;
+  static constexpr std::uint8_t kReachedWater = 2u;
   std::array<std::uint8_t, static_cast<std::size_t>(config::kMaxGridCells)> reached_{};
   // Flood-fill queue: every cell enters at most once, so kMaxGridCells entries always suffice.
   std::array<std::int32_t, static_cast<std::size_t>(config::kMaxGridCells)> flood_queue_{};
   std::uint32_t reach_revision_ = 0;
+  std::uint32_t water_reach_revision_ = 0;
+  // The flood of both: marks `bit` in reached_ for the cells connected to from_ne's cell (or the
+  // nearest admitted cell) through admitted cells. False when no seed is found.
+  template <typename Admit>
+  bool flood(const Vec2f& from_ne, std::uint8_t bit, Admit&& admit);
   // Scratch of the 1-D lower-envelope pass (one row or column at a time).
   std::array<float, static_cast<std::size_t>(config::kMaxGridSideCells)> line_f_{};
   std::array<float, static_cast<std::size_t>(config::kMaxGridSideCells)> line_d_{};

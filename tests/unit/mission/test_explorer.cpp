@@ -250,7 +250,7 @@ TEST_CASE("MIS-08 a starved planner only plans slower: the viewpoint is not give
   REQUIRE(c.targets_unreachable == 0);
 }
 
-TEST_CASE("MIS-10 MIS-11 camera viewpoints are approached along their heading; none lies in sealed water",
+TEST_CASE("MIS-10 MIS-11 MIS-17 camera viewpoints are approached along their heading; none lies in sealed water",
           "[mission]") {
   // The block scene with a sonar that misses one detection in four: missed beams pass through
   // the block and mark water behind its walls.
@@ -258,13 +258,16 @@ TEST_CASE("MIS-10 MIS-11 camera viewpoints are approached along their heading; n
   const ExplorerOutput& out = scene.out;
   const float leg_m = g_explorer.tuning().camera_approach_leg_m;
   REQUIRE(leg_m > 0.0f);
-  int legs_checked = 0, unreachable_kept = 0;
+  int legs_checked = 0, unreachable_kept = 0, unwatered_kept = 0, inside_offered = 0;
   std::uint64_t flown_before = 0;
   for (int k = 0; k < 3000; ++k) {
     scene.tick(k, 100, 4);  // a missed detection "sees" through the block
-    // MIS-11: every viewpoint offered to the next-best-view choice is reachable on the map.
+    // MIS-11: every viewpoint offered to the next-best-view choice is reachable on the map;
+    // MIS-17: and through water the sonar has seen.
     for (const Viewpoint& vp : g_explorer.viewpoints()) {
       if (!g_explorer.riskMap().reachable(vp.position_ne)) ++unreachable_kept;
+      if (!g_explorer.riskMap().waterReachable(vp.position_ne)) ++unwatered_kept;
+      if (scene.block.distance(vp.position_ne) == 0.0f) ++inside_offered;
     }
     // MIS-10: a new path to a camera viewpoint ends with the straight leg along its heading.
     const ExplorerCounters& c = g_explorer.counters();
@@ -283,8 +286,15 @@ TEST_CASE("MIS-10 MIS-11 camera viewpoints are approached along their heading; n
     }
   }
   const ExplorerCounters& c = g_explorer.counters();
-  INFO("legs " << legs_checked << " flown " << c.paths_flown << " reached " << c.targets_reached);
+  INFO("legs " << legs_checked << " flown " << c.paths_flown << " reached " << c.targets_reached
+                << " inside offered " << inside_offered);
   CHECK(unreachable_kept == 0);
+  CHECK(unwatered_kept == 0);
+  // Viewpoint-ticks inside the block, for diagnosis only: on x86-64, 1462 with MIS-11 alone and
+  // 40 with MIS-17; on aarch64 (another trajectory) 1100 with MIS-17. They lie where a wall is
+  // not confirmed yet: the map's water reaches in there, and so does the flood.
+  UNSCOPED_INFO("viewpoint-ticks inside the block: " << inside_offered);
+  REQUIRE(g_explorer.riskMap().waterReachableKnown());
   CHECK(legs_checked >= 1);
   REQUIRE(g_explorer.riskMap().reachableKnown());
 }

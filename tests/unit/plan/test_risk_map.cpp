@@ -380,3 +380,57 @@ TEST_CASE("PLAN-09 reachability at full capacity allocates nothing", "[plan][ris
   REQUIRE(g_risk.reachable(Vec2f(199, 199)));
   REQUIRE_FALSE(g_risk.reachable(Vec2f(55, 80)));
 }
+
+TEST_CASE("PLAN-20 water reachability: a pocket the sonar cleared behind a wall with an unseen far side",
+          "[plan][risk][PLAN-20]") {
+  REQUIRE(makeBox(g_grid, Vec2f(0, 0), Vec2f(40, 40), 0.5f));
+  REQUIRE(g_risk.setParams(RiskParams{10.0f, 1.5f, 0.8f}) == RiskMapError::ok);
+  // The vehicle's water: the south half of the box, seen empty.
+  fillRect(g_grid, Vec2f(0, 0), Vec2f(20, 40), CellLabel::empty);
+  // A structure's south wall at north 20 (confirmed), and behind it a pocket of water that
+  // missed echoes cleared, [20.5, 25] x [10, 20]; the rest of the north half is unseen.
+  fillRect(g_grid, Vec2f(20, 5), Vec2f(20.5f, 25), CellLabel::occupied);
+  fillRect(g_grid, Vec2f(20.5f, 10), Vec2f(25, 20), CellLabel::empty);
+  REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+  const Vec2f vehicle(5, 15), pocket(22.5f, 15), open_water(15, 30);
+  // Unknown until computed: nothing is called unreachable.
+  REQUIRE_FALSE(g_risk.waterReachableKnown());
+  REQUIRE(g_risk.waterReachable(pocket));
+  REQUIRE(g_risk.computeReachable(vehicle));
+  REQUIRE(g_risk.computeWaterReachable(vehicle, g_grid));
+  REQUIRE(g_risk.waterReachableKnown());
+  // Round the wall's end through unseen cells the pocket is reachable; through water it is not.
+  CHECK(g_risk.reachable(pocket));
+  CHECK_FALSE(g_risk.waterReachable(pocket));
+  CHECK(g_risk.waterReachable(open_water));
+  CHECK(g_risk.reachable(open_water));     // the first flood's answers are kept
+  CHECK_FALSE(g_risk.waterReachable(Vec2f(30, 35)));  // unseen
+  CHECK_FALSE(g_risk.waterReachable(Vec2f(-1, 5)));   // outside the box
+  // The sonar sees the water round the wall's east end: the pocket joins the vehicle's water.
+  fillRect(g_grid, Vec2f(20.5f, 20), Vec2f(25, 35), CellLabel::empty);
+  fillRect(g_grid, Vec2f(20, 25), Vec2f(20.5f, 35), CellLabel::empty);
+  REQUIRE(g_risk.computeWaterReachable(vehicle, g_grid));  // labels newer than the refresh
+  CHECK(g_risk.waterReachable(pocket));
+  // A refresh makes the computation stale; a grid of another geometry is refused.
+  REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+  REQUIRE_FALSE(g_risk.waterReachableKnown());
+  static Grid other;  // static storage: a grid is too large for the stack
+  REQUIRE(makeBox(other, Vec2f(0, 0), Vec2f(20, 40), 0.5f));
+  CHECK_FALSE(g_risk.computeWaterReachable(vehicle, other));
+  CHECK_FALSE(g_risk.waterReachableKnown());
+  CHECK(g_risk.waterReachable(Vec2f(30, 35)));  // unknown again: nothing declared unreachable
+  CHECK_FALSE(g_risk.computeWaterReachable(Vec2f(NAN, 5), g_grid));
+}
+
+TEST_CASE("PLAN-20 water reachability at full capacity allocates nothing", "[plan][risk][PLAN-20][alloc]") {
+  REQUIRE(makeBox(g_grid, Vec2f(0, 0), Vec2f(200, 200), 0.5f));  // 400 x 400
+  fillRect(g_grid, Vec2f(0, 0), Vec2f(200, 200), CellLabel::empty);
+  fillRect(g_grid, Vec2f(50, 50), Vec2f(60, 120), CellLabel::occupied);
+  REQUIRE(g_risk.setParams(RiskParams{10.0f, 1.5f, 0.8f}) == RiskMapError::ok);
+  REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+  bool ok = false;
+  UVP_REQUIRE_NO_ALLOCATIONS({ ok = g_risk.computeWaterReachable(Vec2f(1, 1), g_grid); });
+  REQUIRE(ok);
+  REQUIRE(g_risk.waterReachable(Vec2f(199, 199)));
+  REQUIRE_FALSE(g_risk.waterReachable(Vec2f(55, 80)));
+}
