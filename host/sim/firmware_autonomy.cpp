@@ -193,6 +193,7 @@ std::string FirmwareAutonomy::diagnosticsJson() const {
                    {"fallback_viewpoints", e.fallback_viewpoints},
                    {"wide_frontier_viewpoints", e.wide_frontier_viewpoints},
                    {"viewpoints_unreachable", e.viewpoints_unreachable},
+                   {"viewpoints_beyond_water", e.viewpoints_beyond_water},
                    {"phase", static_cast<int>(impl_->explorer.phase())},
                    {"last_planner_error", describe(impl_->explorer.lastPlannerError())},
                    {"viewpoints_left", impl_->explorer.viewpoints().size()}};

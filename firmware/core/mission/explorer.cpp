@@ -257,11 +257,24 @@ void Explorer::viewCycle(TimeUs now_us, const Pose2& pose) {
 }
 
 void Explorer::dropUnreachableViewpoints() {
+  // MIS-11: viewpoints the vehicle cannot get to at all go. MIS-17: those it can get to only
+  // through unseen cells go too, but only while a fresh viewpoint in its own water is left;
+  // at the end of the inspection they are what remains to be looked at.
+  bool fresh_in_water = false;
   for (std::size_t i = viewpoints_.size(); i-- > 0;) {  // bound: the set's size
-    const Vec2f& p = viewpoints_[i].position_ne;
-    if (!risk_.reachable(p) || !risk_.waterReachable(p)) {
+    const Viewpoint& v = viewpoints_[i];
+    if (!risk_.reachable(v.position_ne)) {
       viewpoints_.swapRemove(i);
       ++counters_.viewpoints_unreachable;
+    } else if (!fresh_in_water && risk_.waterReachable(v.position_ne) && !nbv_.isTabu(v)) {
+      fresh_in_water = true;
+    }
+  }
+  if (!fresh_in_water) return;
+  for (std::size_t i = viewpoints_.size(); i-- > 0;) {  // bound: the set's size
+    if (!risk_.waterReachable(viewpoints_[i].position_ne)) {
+      viewpoints_.swapRemove(i);
+      ++counters_.viewpoints_beyond_water;
     }
   }
 }

@@ -165,6 +165,7 @@ struct ExplorerCounters {
   std::uint64_t fallback_viewpoints = 0;  // camera viewpoints added for stuck structures
   std::uint64_t wide_frontier_viewpoints = 0;  // end-game range viewpoints (VIEW-25, MIS-14)
   std::uint64_t viewpoints_unreachable = 0;  // dropped: in water the vehicle cannot reach
+  std::uint64_t viewpoints_beyond_water = 0;  // dropped: reachable only through unseen cells (MIS-17)
 };
 
 // The real MissionCore. About 3.5 MB of state: place it in static storage.

@@ -280,21 +280,18 @@ bool RiskMap::computeWaterReachable(const Vec2f& from_ne, const Grid& grid) {
   return true;
 }
 
-bool RiskMap::waterReachable(const Vec2f& p_ne) const {
-  if (!waterReachableKnown()) return true;
+bool RiskMap::reachedAt(const Vec2f& p_ne, bool known, std::uint8_t bit) const {
+  if (!known) return true;
   if (!isFinite(p_ne)) return false;
   const CellCoord c = geometry_.cellOf(p_ne);
-  return geometry_.inBounds(c) &&
-         (reached_[static_cast<std::size_t>(geometry_.indexOf(c))] & kReachedWater) != 0u;
+  return geometry_.inBounds(c) && (reached_[static_cast<std::size_t>(geometry_.indexOf(c))] & bit) != 0u;
 }
 
-bool RiskMap::reachable(const Vec2f& p_ne) const {
-  if (!reachableKnown()) return true;
-  if (!isFinite(p_ne)) return false;
-  const CellCoord c = geometry_.cellOf(p_ne);
-  return geometry_.inBounds(c) &&
-         (reached_[static_cast<std::size_t>(geometry_.indexOf(c))] & kReachedAny) != 0u;
+bool RiskMap::waterReachable(const Vec2f& p_ne) const {
+  return reachedAt(p_ne, waterReachableKnown(), kReachedWater);
 }
+
+bool RiskMap::reachable(const Vec2f& p_ne) const { return reachedAt(p_ne, reachableKnown(), kReachedAny); }
 
 __attribute__((always_inline)) inline float RiskMap::interpolatedCentreDistM(const Vec2f& p) const {
   // Multiplications by the stored inverse and floor by truncation: this is the inner loop of

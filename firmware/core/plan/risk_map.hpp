@@ -209,6 +209,8 @@ class RiskMap {
   // nearest admitted cell) through admitted cells. False when no seed is found.
   template <typename Admit>
   bool flood(const Vec2f& from_ne, std::uint8_t bit, Admit&& admit);
+  // The answer of either: true while unknown, else whether p's cell carries `bit`.
+  bool reachedAt(const Vec2f& p_ne, bool known, std::uint8_t bit) const;
   // Scratch of the 1-D lower-envelope pass (one row or column at a time).
   std::array<float, static_cast<std::size_t>(config::kMaxGridSideCells)> line_f_{};
   std::array<float, static_cast<std::size_t>(config::kMaxGridSideCells)> line_d_{};

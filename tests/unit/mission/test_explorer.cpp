@@ -263,10 +263,16 @@ TEST_CASE("MIS-10 MIS-11 MIS-17 camera viewpoints are approached along their hea
   for (int k = 0; k < 3000; ++k) {
     scene.tick(k, 100, 4);  // a missed detection "sees" through the block
     // MIS-11: every viewpoint offered to the next-best-view choice is reachable on the map;
-    // MIS-17: and through water the sonar has seen.
+    // MIS-17: and through water the sonar has seen while a fresh one there is on offer.
+    bool fresh_in_water = false;
+    for (const Viewpoint& vp : g_explorer.viewpoints()) {
+      if (g_explorer.riskMap().waterReachable(vp.position_ne) && !g_explorer.nextBestView().isTabu(vp)) {
+        fresh_in_water = true;
+      }
+    }
     for (const Viewpoint& vp : g_explorer.viewpoints()) {
       if (!g_explorer.riskMap().reachable(vp.position_ne)) ++unreachable_kept;
-      if (!g_explorer.riskMap().waterReachable(vp.position_ne)) ++unwatered_kept;
+      if (fresh_in_water && !g_explorer.riskMap().waterReachable(vp.position_ne)) ++unwatered_kept;
       if (scene.block.distance(vp.position_ne) == 0.0f) ++inside_offered;
     }
     // MIS-10: a new path to a camera viewpoint ends with the straight leg along its heading.
