@@ -17,18 +17,23 @@ const char* describe(CodecStatus status) {
   return "unknown codec status";
 }
 
+// Both work a byte at a time (at most 9 byte-steps for 64 bits): `take` bits of the value go
+// to byte pos / 8 from bit pos % 8 on, little-endian bit order (DBC @1, Intel).
 bool putBits(std::uint8_t* data, std::size_t len, std::uint16_t start_bit, std::uint8_t bits,
              std::uint64_t raw) {
   if (bits == 0 || bits > 64) return false;
   if (static_cast<std::size_t>(start_bit) + bits > len * 8u) return false;
-  for (std::uint8_t i = 0; i < bits; ++i) {
-    const std::size_t pos = static_cast<std::size_t>(start_bit) + i;
-    const std::uint8_t mask = static_cast<std::uint8_t>(1u << (pos % 8));
-    if (((raw >> i) & 1u) != 0) {
-      data[pos / 8] = static_cast<std::uint8_t>(data[pos / 8] | mask);
-    } else {
-      data[pos / 8] = static_cast<std::uint8_t>(data[pos / 8] & ~mask);
-    }
+  std::size_t pos = start_bit;
+  unsigned done = 0;
+  while (done < bits) {  // bound: bits / 8 + 2 steps
+    const unsigned shift = static_cast<unsigned>(pos % 8u);
+    const unsigned left = bits - done;
+    const unsigned take = left < 8u - shift ? left : 8u - shift;
+    const unsigned mask = ((1u << take) - 1u) << shift;
+    const unsigned chunk = (static_cast<unsigned>(raw >> done) << shift) & mask;
+    data[pos / 8u] = static_cast<std::uint8_t>((data[pos / 8u] & ~mask) | chunk);
+    pos += take;
+    done += take;
   }
   return true;
 }
@@ -38,9 +43,16 @@ bool getBits(const std::uint8_t* data, std::size_t len, std::uint16_t start_bit,
   if (bits == 0 || bits > 64) return false;
   if (static_cast<std::size_t>(start_bit) + bits > len * 8u) return false;
   std::uint64_t v = 0;
-  for (std::uint8_t i = 0; i < bits; ++i) {
-    const std::size_t pos = static_cast<std::size_t>(start_bit) + i;
-    if (((data[pos / 8] >> (pos % 8)) & 1u) != 0) v |= std::uint64_t{1} << i;
+  std::size_t pos = start_bit;
+  unsigned done = 0;
+  while (done < bits) {  // bound: bits / 8 + 2 steps
+    const unsigned shift = static_cast<unsigned>(pos % 8u);
+    const unsigned left = bits - done;
+    const unsigned take = left < 8u - shift ? left : 8u - shift;
+    const unsigned field = (static_cast<unsigned>(data[pos / 8u]) >> shift) & ((1u << take) - 1u);
+    v |= static_cast<std::uint64_t>(field) << done;
+    pos += take;
+    done += take;
   }
   raw = v;
   return true;

@@ -17,7 +17,7 @@
 //     idempotent (the re-encoded frame decodes and re-encodes to the same bytes);
 //   - each RxChannel's counters add up: E2E ok + jumps + repeated = frames decoded, bad_crc =
 //     frames with bad CRC, rejected = the other codec errors; a usable frame refreshes lastRxUs;
-//   - putBits / getBits round-trip any field that fits.
+//   - putBits / getBits round-trip any field that fits, bit i of it at payload bit start + i.
 // fuzz-libs: uvp_protocols
 #include <array>
 #include <cstddef>
@@ -145,9 +145,13 @@ void bitFields(fuzz::Reader& in) {
   UVP_FUZZ_CHECK(getBits(buf.data(), len, start, bits, back));
   const std::uint64_t mask = bits == 64 ? ~std::uint64_t{0} : ((std::uint64_t{1} << bits) - 1u);
   UVP_FUZZ_CHECK(back == (raw & mask));
-  // Bits outside the field are untouched.
+  // Field bit i is payload bit start + i (Intel order); bits outside the field are untouched.
   for (std::size_t bit = 0; bit < buf.size() * 8; ++bit) {
-    if (bit >= start && bit < static_cast<std::size_t>(start) + bits) continue;
+    if (bit >= start && bit < static_cast<std::size_t>(start) + bits) {
+      const bool in_field = ((buf[bit / 8] >> (bit % 8)) & 1u) != 0;
+      UVP_FUZZ_CHECK(in_field == (((raw >> (bit - start)) & 1u) != 0));
+      continue;
+    }
     const bool a = ((buf[bit / 8] >> (bit % 8)) & 1u) != 0;
     const bool b = ((before[bit / 8] >> (bit % 8)) & 1u) != 0;
     UVP_FUZZ_CHECK(a == b);

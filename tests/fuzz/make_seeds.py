@@ -275,6 +275,54 @@ def commands_seeds():
           world_step(2) * 20)
 
 
+# ---- fuzz_executive -------------------------------------------------------------------------
+# The commands seeds drive it as well (their op 11 bytes become core scripts); these add
+# missions whose scripted core answers plausibly, then with garbage, then completes.
+def core_plausible(surge, heading, phase, target_fraction=None, done=1, total=2):
+    # mode 0: surge, heading, sector, phase, has_target, target fractions, target heading, counts
+    has_target = target_fraction is not None
+    fn, fe = target_fraction if has_target else (0.5, 0.5)
+    return (u8(op_code(11)) + u8(0) + uniform(surge, 0.0, 0.6) + uniform(heading, -3.2, 3.2) +
+            uniform(0.0, -3.2, 3.2) + u8(phase) + u8(1 if has_target else 0) +
+            uniform(fn, 0.0, 1.0) + uniform(fe, 0.0, 1.0) + uniform(heading, -3.2, 3.2) +
+            u8(total) + u8(done) + u8(3))
+
+
+def core_special(k):
+    # mode 1: every field the same special value k (0 NaN, 1 +inf, 3 huge, ...)
+    return (u8(op_code(11)) + u8(1) + special(k) * 4 + u8(2) + u8(1) + special(k) * 3 +
+            u16(3) + u16(9) + u16(1))
+
+
+def core_refuses(error, honest=False):
+    # mode 3: refuse configures with ExplorerError 1 + error % 6, or answer honestly again
+    return u8(op_code(11)) + u8(3) + u8(0 if honest else 200) + u8(error) + u8(0)
+
+
+def executive_seeds():
+    d = os.path.join(CORPUS, "commands")
+    for name in sorted(os.listdir(d)):
+        if not name.startswith("regression_"):
+            with open(os.path.join(d, name), "rb") as f:
+                write("executive", "commands_" + name, f.read())
+    cmode = 3 | (1 << 2) | (1 << 4)  # 200 iterations/tick, 41 frames/tick, 11 beams/tick
+    warm = b"".join(world_step(2) for _ in range(12))
+    mission = warm + configure() + world_step(2) + control(1)
+    fly = core_plausible(0.3, 1.0, 2, (0.7, 0.4)) + world_step(3) * 20
+    write("executive", "scripted_mission",
+          u8(cmode) + mission + fly + core_plausible(0.2, -2.0, 2, (2.0, 0.5)) +
+          world_step(2) * 5 + core_plausible(0.0, 0.0, 3, None, 2, 2) + world_step(2) * 5)
+    write("executive", "garbage_outputs",
+          u8(cmode) + mission + fly + core_special(0) + world_step(2) * 3 + core_special(1) +
+          world_step(2) * 3 + core_special(3) + world_step(2) * 3 + fly)
+    write("executive", "refused_configure",
+          u8(cmode) + warm + core_refuses(0) + configure() + world_step(2) * 3 + control(1) +
+          core_refuses(0, honest=True) + configure(seq=3) + world_step(2) * 3 + control(1, 4) + fly)
+    write("executive", "pause_during_flight",
+          u8(cmode) + mission + fly + control(2, 3) + world_step(2) * 5 + control(3, 4) + fly +
+          u8(op_code(10)) + u16(2500) + world_step(2) * 10 + control(4, 5))
+
+
 # ---- fuzz_config ----------------------------------------------------------------------------
 SAMPLE_CONFIG = """# uvp-fw configuration (firmware/exec/RUNNING.md)
 commander_id = 1                # only mission commands from this sender are obeyed
@@ -438,6 +486,7 @@ def planner_seeds():
 if __name__ == "__main__":
     frames_seeds()
     commands_seeds()
+    executive_seeds()
     config_seeds()
     world_seeds()
     beams_seeds()

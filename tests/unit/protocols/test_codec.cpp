@@ -327,3 +327,49 @@ TEST_CASE("PROTO-08 encode, decode and channels never allocate", "[protocols][PR
   CHECK(rx.e2e().counters().ok == 100);
   CHECK(out.time_of_validity_us == n.time_of_validity_us);
 }
+
+TEST_CASE("PROTO-13 putBits and getBits agree with a bit-by-bit reference at every position",
+          "[protocols][PROTO-13]") {
+  // Every start bit of an FD payload and every field width that fits, with a value that has
+  // both bit states in every byte lane, over a background of another pattern: field bit i must
+  // be payload bit start + i (Intel order), and no other bit may change.
+  constexpr std::size_t kLen = 64;
+  std::uint64_t state = 0x9E3779B97F4A7C15ull;
+  auto next = [&state]() {  // xorshift64: a different value for every field
+    state ^= state << 13;
+    state ^= state >> 7;
+    state ^= state << 17;
+    return state;
+  };
+  std::size_t fields = 0, mismatches = 0;
+  for (unsigned start = 0; start < kLen * 8; ++start) {
+    for (unsigned bits = 1; bits <= 64 && start + bits <= kLen * 8; ++bits) {
+      std::uint8_t buf[kLen], before[kLen];
+      for (std::size_t i = 0; i < kLen; ++i) before[i] = buf[i] = static_cast<std::uint8_t>(next());
+      const std::uint64_t raw = next();
+      REQUIRE(putBits(buf, kLen, static_cast<std::uint16_t>(start), static_cast<std::uint8_t>(bits), raw));
+      for (unsigned bit = 0; bit < kLen * 8; ++bit) {
+        const bool got = ((buf[bit / 8] >> (bit % 8)) & 1u) != 0;
+        const bool want = bit >= start && bit < start + bits ? ((raw >> (bit - start)) & 1u) != 0
+                                                             : ((before[bit / 8] >> (bit % 8)) & 1u) != 0;
+        if (got != want) ++mismatches;
+      }
+      std::uint64_t back = 0;
+      REQUIRE(getBits(buf, kLen, static_cast<std::uint16_t>(start), static_cast<std::uint8_t>(bits), back));
+      const std::uint64_t mask = bits == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << bits) - 1u;
+      if (back != (raw & mask)) ++mismatches;
+      ++fields;
+    }
+  }
+  CHECK(fields == 30752);  // 64 widths at each of the first 449 starts, then 63 down to 1
+  CHECK(mismatches == 0);
+  // Fields that leave the buffer, or have no width or more than 64 bits, are refused untouched.
+  std::uint8_t buf[8] = {1, 2, 3, 4, 5, 6, 7, 8};
+  std::uint64_t raw = 0;
+  CHECK_FALSE(putBits(buf, 8, 60, 5, ~std::uint64_t{0}));
+  CHECK_FALSE(putBits(buf, 8, 0, 0, 1));
+  CHECK_FALSE(putBits(buf, 8, 0, 65, 1));
+  CHECK_FALSE(getBits(buf, 8, 57, 8, raw));
+  const std::uint8_t expected[8] = {1, 2, 3, 4, 5, 6, 7, 8};
+  CHECK(std::memcmp(buf, expected, 8) == 0);
+}
