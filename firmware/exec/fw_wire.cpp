@@ -38,6 +38,12 @@ E2eVerdict fromE2e(proto::E2eStatus s) {
 
 // Streams (nav, beams, servo status): only usable frames reach the executive; the others are
 // classified for its counters.
+// Times on the wire are unsigned 64-bit microseconds; the firmware's clock (TimeUs) is signed.
+// No working clock reads more than 2^62 us (146,000 years): a larger time is refused as a bad
+// value, which also keeps the difference of any two accepted times representable (a time of
+// 2^63 or more would turn negative, and its difference with the clock overflow).
+constexpr std::uint64_t kMaxWireTimeUs = std::uint64_t{1} << 62;
+
 DecodeStatus streamStatus(const proto::RxResult& r, Inbound& out) {
   if (r.codec != proto::CodecStatus::ok) return fromCodec(r.codec);
   out.e2e = fromE2e(r.e2e);
@@ -131,6 +137,7 @@ DecodeStatus Wire::decode(const hal::CanFrame& frame, Inbound& out) {
       const proto::RxResult r = rx_nav_.receive(frame, m);
       const DecodeStatus st = streamStatus(r, out);
       if (st != DecodeStatus::ok) return st;
+      if (m.time_of_validity_us > kMaxWireTimeUs) return DecodeStatus::bad_value;
       out.kind = InKind::nav;
       out.nav.time_us = static_cast<TimeUs>(m.time_of_validity_us);
       out.nav.north_m = m.north_m;
@@ -148,6 +155,7 @@ DecodeStatus Wire::decode(const hal::CanFrame& frame, Inbound& out) {
       const proto::RxResult r = rx_beam_.receive(frame, m);
       const DecodeStatus st = streamStatus(r, out);
       if (st != DecodeStatus::ok) return st;
+      if (m.ping_time_us > kMaxWireTimeUs) return DecodeStatus::bad_value;
       out.kind = InKind::beam;
       out.beam.ping_time_us = static_cast<TimeUs>(m.ping_time_us);
       out.beam.head_bearing_rad = m.head_bearing_rad;

@@ -1,6 +1,7 @@
 #include "firmware/core/servo/servo_driver.hpp"
 
 #include <cmath>
+#include <limits>
 
 namespace uvp::servo {
 
@@ -163,8 +164,13 @@ BeamBearingCheck ServoDriver::checkBeamBearing(float beam_bearing_rad, TimeUs pi
     ++counters_.beams_inconsistent;
     return BeamBearingCheck::inconsistent;
   }
-  const TimeUs age_us = ping_time_us - last_status_us_;
-  const TimeUs abs_age_us = age_us < 0 ? -age_us : age_us;
+  // |ping - status| for any pair of times: a difference that does not fit is older than any
+  // timeout (fuzz_executive reached this with a ping time of -2^63 before the wire refused it).
+  TimeUs age_us = 0;
+  const bool overflow = __builtin_sub_overflow(ping_time_us, last_status_us_, &age_us);
+  const TimeUs abs_age_us = overflow || age_us == std::numeric_limits<TimeUs>::min()
+                                ? std::numeric_limits<TimeUs>::max()
+                                : (age_us < 0 ? -age_us : age_us);
   if (!has_status_ || abs_age_us > config_.status_timeout_us) {
     ++counters_.beams_unchecked;
     return BeamBearingCheck::unchecked;

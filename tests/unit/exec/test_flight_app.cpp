@@ -420,6 +420,44 @@ TEST_CASE("EXE-17 beams with a wrong bearing or without a pose are dropped and c
   REQUIRE((r->app.faultBits() & kFaultBeamsRejected) != 0);
 }
 
+TEST_CASE("EXE-16 navigation and ping times beyond 2^62 us are refused as bad values",
+          "[app][EXE-16]") {
+  // The wire carries unsigned 64-bit times and the firmware clock is signed: a time of 2^63 or
+  // more would turn negative, and its difference with the clock overflow (fuzz_executive found
+  // a ping time of 2^63 reaching the servo driver's bearing check).
+  auto r = std::make_unique<Rig>();
+  r->startMission();
+  r->beams_per_tick = 0;
+  r->tick();
+  const int beams_before = r->core.beams;
+  const std::uint32_t bad_before = r->app.counters().rx_bad_value;
+  const std::uint32_t nav_before = r->app.counters().nav_accepted;
+  hal::CanFrame f;
+  proto::SonarBeamMsg beam;
+  beam.head_bearing_rad = r->peer.head_bearing_rad;
+  beam.detected = true;
+  beam.range_m = 4.0f;
+  beam.ping_time_us = std::uint64_t{1} << 63;
+  REQUIRE(r->peer.tx_beam.encode(beam, f) == proto::CodecStatus::ok);
+  REQUIRE(r->peer.sendRaw(f) == hal::CanStatus::ok);
+  proto::NavStateMsg nav;
+  nav.valid = true;
+  nav.time_of_validity_us = ~std::uint64_t{0};
+  REQUIRE(r->peer.tx_nav.encode(nav, f) == proto::CodecStatus::ok);
+  REQUIRE(r->peer.sendRaw(f) == hal::CanStatus::ok);
+  beam.ping_time_us = (std::uint64_t{1} << 62) + 1;
+  REQUIRE(r->peer.tx_beam.encode(beam, f) == proto::CodecStatus::ok);
+  REQUIRE(r->peer.sendRaw(f) == hal::CanStatus::ok);
+  r->tick();
+  CHECK(r->app.counters().rx_bad_value == bad_before + 3);
+  CHECK(r->core.beams == beams_before);
+  // The refused navigation sample did not enter the history: the healthy stream goes on.
+  r->ticks(3);
+  CHECK(r->app.counters().nav_accepted >= nav_before + 3);
+  CHECK(r->app.state() == MissionState::exploring);
+  CHECK((r->app.faultBits() & kSafetyFaults) == 0);
+}
+
 TEST_CASE("EXE-18 steady-state polling and ticking do not allocate", "[app][EXE-18]") {
   auto r = std::make_unique<Rig>();
   r->startMission();

@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "firmware/core/servo/servo_driver.hpp"
@@ -215,6 +216,13 @@ TEST_CASE("SRV-07 beam bearings are cross-checked against the reported head bear
   REQUIRE(drv.counters().beams_consistent == 2u);
   REQUIRE(drv.counters().beams_inconsistent == 3u);
   REQUIRE(drv.counters().beams_unchecked == 1u);
+  // Ping times at the ends of the clock's range are older than any timeout: unchecked, and no
+  // overflow in the age (UBSan build).
+  REQUIRE(drv.checkBeamBearing(degToRad(20.0f), std::numeric_limits<TimeUs>::min()) ==
+          BeamBearingCheck::unchecked);
+  REQUIRE(drv.checkBeamBearing(degToRad(20.0f), std::numeric_limits<TimeUs>::max()) ==
+          BeamBearingCheck::unchecked);
+  REQUIRE(drv.counters().beams_unchecked == 3u);
   // Non-finite status is rejected and does not move the reference.
   drv.onStatus(HeadStatus{std::nanf(""), 0}, 150000);
   REQUIRE(drv.counters().status_rejected == 1u);
