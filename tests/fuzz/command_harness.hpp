@@ -23,7 +23,8 @@
 //   - a forged command (wrong sender, bad CRC, replayed counter) is never accepted;
 //   - the setpoints the peer decodes from the bus obey the same bounds (within the wire's
 //     resolution);
-//   - counters add up (accepted + refused commands <= received).
+//   - counters add up (accepted + refused commands <= received);
+//   - no message the executive builds is refused by its own encoder (tx_encode_failed == 0).
 // Memory: the hub, FlightApp and peer are re-made in static storage for every input; the core
 // is the target's (static, reset by the mission configure).
 #pragma once
@@ -137,6 +138,9 @@ inline void checkExecutive(const Rig& r, bool forged_only, std::uint32_t accepte
   }
   const exec::AppCounters& c = app.counters();
   UVP_FUZZ_CHECK(c.cmd_accepted + c.cmd_refused <= c.cmd_received);
+  // Every message the executive builds is one its own codec accepts: nothing it means to say
+  // is dropped at the encoder, whatever the core answered.
+  UVP_FUZZ_CHECK(c.tx_encode_failed == 0);
   if (forged_only) UVP_FUZZ_CHECK(c.cmd_accepted == accepted_before);
   // What the autopilot sees on the bus.
   const exec::PeerInbox& box = r.peer.inbox();
