@@ -36,14 +36,14 @@ E2eVerdict fromE2e(proto::E2eStatus s) {
   return E2eVerdict::bad_crc;
 }
 
-// Streams (nav, beams, servo status): only usable frames reach the executive; the others are
-// classified for its counters.
 // Times on the wire are unsigned 64-bit microseconds; the firmware's clock (TimeUs) is signed.
 // No working clock reads more than 2^62 us (146,000 years): a larger time is refused as a bad
 // value, which also keeps the difference of any two accepted times representable (a time of
 // 2^63 or more would turn negative, and its difference with the clock overflow).
 constexpr std::uint64_t kMaxWireTimeUs = std::uint64_t{1} << 62;
 
+// Streams (nav, beams, servo status): only usable frames reach the executive; the others are
+// classified for its counters.
 DecodeStatus streamStatus(const proto::RxResult& r, Inbound& out) {
   if (r.codec != proto::CodecStatus::ok) return fromCodec(r.codec);
   out.e2e = fromE2e(r.e2e);
