@@ -17,24 +17,35 @@ const char* describe(CodecStatus status) {
   return "unknown codec status";
 }
 
-// Both work a byte at a time (at most 9 byte-steps for 64 bits): `take` bits of the value go
-// to byte pos / 8 from bit pos % 8 on, little-endian bit order (DBC @1, Intel).
+namespace {
+// Calls piece(byte, shift, take, done) for each byte-aligned piece of the field [start_bit,
+// start_bit + bits): `take` bits of the value, from value bit `done` on, go to byte `byte` from
+// its bit `shift` on (little-endian bit order, DBC @1, Intel). At most 9 pieces for 64 bits.
+template <typename Piece>
+void forEachBytePiece(std::uint16_t start_bit, std::uint8_t bits, Piece&& piece) {
+  std::size_t pos = start_bit;
+  unsigned done = 0;
+  while (done < bits) {  // bound: bits / 8 + 2 pieces
+    const unsigned shift = static_cast<unsigned>(pos % 8u);
+    const unsigned left = bits - done;
+    const unsigned take = left < 8u - shift ? left : 8u - shift;
+    piece(pos / 8u, shift, take, done);
+    pos += take;
+    done += take;
+  }
+}
+}  // namespace
+
 bool putBits(std::uint8_t* data, std::size_t len, std::uint16_t start_bit, std::uint8_t bits,
              std::uint64_t raw) {
   if (bits == 0 || bits > 64) return false;
   if (static_cast<std::size_t>(start_bit) + bits > len * 8u) return false;
-  std::size_t pos = start_bit;
-  unsigned done = 0;
-  while (done < bits) {  // bound: bits / 8 + 2 steps
-    const unsigned shift = static_cast<unsigned>(pos % 8u);
-    const unsigned left = bits - done;
-    const unsigned take = left < 8u - shift ? left : 8u - shift;
-    const unsigned mask = ((1u << take) - 1u) << shift;
-    const unsigned chunk = (static_cast<unsigned>(raw >> done) << shift) & mask;
-    data[pos / 8u] = static_cast<std::uint8_t>((data[pos / 8u] & ~mask) | chunk);
-    pos += take;
-    done += take;
-  }
+  forEachBytePiece(start_bit, bits,
+                   [&](std::size_t byte, unsigned shift, unsigned take, unsigned done) {
+                     const unsigned mask = ((1u << take) - 1u) << shift;
+                     const unsigned chunk = (static_cast<unsigned>(raw >> done) << shift) & mask;
+                     data[byte] = static_cast<std::uint8_t>((data[byte] & ~mask) | chunk);
+                   });
   return true;
 }
 
@@ -43,17 +54,11 @@ bool getBits(const std::uint8_t* data, std::size_t len, std::uint16_t start_bit,
   if (bits == 0 || bits > 64) return false;
   if (static_cast<std::size_t>(start_bit) + bits > len * 8u) return false;
   std::uint64_t v = 0;
-  std::size_t pos = start_bit;
-  unsigned done = 0;
-  while (done < bits) {  // bound: bits / 8 + 2 steps
-    const unsigned shift = static_cast<unsigned>(pos % 8u);
-    const unsigned left = bits - done;
-    const unsigned take = left < 8u - shift ? left : 8u - shift;
-    const unsigned field = (static_cast<unsigned>(data[pos / 8u]) >> shift) & ((1u << take) - 1u);
-    v |= static_cast<std::uint64_t>(field) << done;
-    pos += take;
-    done += take;
-  }
+  forEachBytePiece(
+      start_bit, bits, [&](std::size_t byte, unsigned shift, unsigned take, unsigned done) {
+        const unsigned field = (static_cast<unsigned>(data[byte]) >> shift) & ((1u << take) - 1u);
+        v |= static_cast<std::uint64_t>(field) << done;
+      });
   raw = v;
   return true;
 }
