@@ -88,6 +88,15 @@ ExplorerError Explorer::configure(const MissionSpec& spec, GridConfigError& grid
   sector.max_range_m = spec.sonar.max_range_m;
   sector.sector_rad = spec.sonar.sector_rad;
 
+  // Face runs (MIS-18) fly at the viewpoints' stand-off and turn beyond the camera's range.
+  FaceRunParams face_run = tuning_.face_run;
+  face_run.standoff_m = view.camera_standoff_m;
+  face_run.lead_m = los.lookahead_m + 0.5f;  // straight before the LOS starts cutting the corner
+  face_run.pivot_distance_m = spec.camera.max_range_m + 0.7f;  // 0.7 m for the drift
+  face_run.pivot_clearance_m = spec.camera.max_range_m;
+  face_run.line_clearance_m = std::min(face_run.line_clearance_m, face_run.standoff_m);
+  if (validate(face_run) != FaceRunParamsError::ok) return ExplorerError::bad_camera;
+
   grid_error = grid_.configure(geometry);
   if (grid_error != GridConfigError::ok) return ExplorerError::bad_box;
   if (mapper_.configure(mapper, grid_) != MapperConfigError::ok) return ExplorerError::bad_sonar;
@@ -98,6 +107,7 @@ ExplorerError Explorer::configure(const MissionSpec& spec, GridConfigError& grid
   if (los_.setParams(los) != LosError::ok) return ExplorerError::bad_vehicle;
   tuning_.sector = sector;
   tuning_.view = view;
+  tuning_.face_run = face_run;
 
   nbv_.reset();
   planner_.forgetSolution();
@@ -114,6 +124,7 @@ ExplorerError Explorer::configure(const MissionSpec& spec, GridConfigError& grid
   has_target_ = false;
   target_is_search_ = false;
   replanning_ = false;
+  run_active_ = false;
   search_done_ = false;
   search_visited_.fill(0);
   have_last_step_ = false;
@@ -280,6 +291,10 @@ void Explorer::dropUnreachableViewpoints() {
 }
 
 void Explorer::chooseTarget(TimeUs now_us, const Pose2& pose) {
+  // MIS-18: a face run is flown to its end; a new choice half-way would turn within camera range.
+  if (run_active_ && has_target_ && (motion_ == Motion::planning || motion_ == Motion::following)) {
+    return;
+  }
   const NbvResult choice = nbv_.select(pose, viewpoints_, objects_);
   if (choice.status == NbvStatus::chosen) {
     phase_ = ExplorerPhase::inspecting;
@@ -419,12 +434,29 @@ void Explorer::startPlanning(TimeUs now_us, const Pose2& pose) {
     return;
   }
   if (start != pose.position_ne) ++counters_.start_escapes;
-  // Camera viewpoint: aim at the start of the approach leg when the leg is free (MIS-10).
   Vec2f goal = target_.position_ne;
   approach_leg_ = false;
+  const bool camera_target = !target_is_search_ && target_.kind == ViewpointKind::camera;
+  // Camera viewpoint: the run along its face (MIS-18), planned afresh on the current map.
+  const bool was_run = run_active_;
+  run_active_ = false;
+  if (camera_target && tuning_.face_runs) {
+    FaceRun run;
+    if (planFaceRun(grid_, risk_, target_, tuning_.face_run, run) == FaceRunStatus::ok) {
+      if (!was_run) ++counters_.face_runs;
+      face_run_ = run;
+      run_active_ = true;
+      if (!was_run) run_closest_ne_ = start;  // the vehicle's place nearest the viewpoint so far
+      planned_target_ = target_;
+      if (was_run && resumeFaceRun(start)) return;
+      goal = run.entry_ne;
+    } else {
+      ++counters_.face_runs_refused;
+    }
+  }
+  // Otherwise aim at the start of the approach leg when the leg is free (MIS-10).
   const float leg_m = tuning_.camera_approach_leg_m;
-  if (!target_is_search_ && target_.kind == ViewpointKind::camera && leg_m > 0.0f &&
-      (target_.position_ne - start).norm() > leg_m) {
+  if (!run_active_ && camera_target && leg_m > 0.0f && (target_.position_ne - start).norm() > leg_m) {
     const Vec2f leg_start = target_.position_ne - leg_m * headingVector(target_.heading_rad);
     if (risk_.stateValid(leg_start) && risk_.motionValid(leg_start, target_.position_ne)) {
       goal = leg_start;
@@ -454,9 +486,42 @@ void Explorer::abandonTarget(TimeUs now_us) {
   has_target_ = false;
   target_is_search_ = false;
   replanning_ = false;
+  run_active_ = false;
   los_.stop();
   motion_ = Motion::hold;
   next_view_cycle_us_ = now_us;  // choose again at once
+}
+
+bool Explorer::resumeFaceRun(const Vec2f& start_ne) {
+  // On the line between its start and end, within a metre of it, with the rest of it free.
+  const Vec2f along = headingVector(face_run_.heading_rad);
+  const Vec2f rel = start_ne - face_run_.line_start_ne;
+  const float tau = rel.dot(along);
+  const float length_m = (face_run_.line_end_ne - face_run_.line_start_ne).dot(along);
+  const float off_m = std::fabs(rel.x() * along.y() - rel.y() * along.x());
+  constexpr float kOnLineM = 1.0f;
+  if (!(tau > 0.0f && tau < length_m && off_m <= kOnLineM) ||
+      !risk_.motionValid(start_ne, face_run_.line_end_ne)) {
+    return false;
+  }
+  flown_path_.clear();
+  (void)flown_path_.points_ne.push_back(start_ne);  // empty path: room for the first points
+  flown_path_.cost = 0.0f;
+  appendToFlownPath(face_run_.line_end_ne);
+  appendToFlownPath(face_run_.exit_ne);
+  replanning_ = false;
+  if (los_.follow(flown_path_, NAN) != LosError::ok) return false;
+  motion_ = Motion::following;
+  ++counters_.face_run_resumes;
+  ++counters_.paths_flown;
+  return true;
+}
+
+void Explorer::appendToFlownPath(const Vec2f& p_ne) {
+  auto& pts = flown_path_.points_ne;
+  if (pts.empty() || pts.size() >= pts.capacity() || (pts.back() - p_ne).norm() < 1e-3f) return;
+  flown_path_.cost += risk_.segmentCost(pts.back(), p_ne);
+  (void)pts.push_back(p_ne);  // room checked above
 }
 
 bool Explorer::flownPathStillValid(const Pose2& pose) const {
@@ -501,9 +566,13 @@ void Explorer::planSlice(TimeUs now_us, const Pose2& pose, std::uint32_t planner
       plan_iterations_ >= tuning_.min_plan_iterations || slice.status == RrtStatus::pool_full;
   if (planner_.hasSolution() && enough) {
     flown_path_ = planner_.bestPath();
-    if (approach_leg_ && !flown_path_.empty() && flown_path_.points_ne.size() < flown_path_.points_ne.capacity()) {
-      flown_path_.cost += risk_.segmentCost(flown_path_.points_ne.back(), target_.position_ne);
-      (void)flown_path_.points_ne.push_back(target_.position_ne);  // room checked above
+    if (run_active_) {
+      // The plan leads to the run's entry; the run itself is straight (MIS-18).
+      appendToFlownPath(face_run_.line_start_ne);
+      appendToFlownPath(face_run_.line_end_ne);
+      appendToFlownPath(face_run_.exit_ne);
+    } else if (approach_leg_) {
+      appendToFlownPath(target_.position_ne);
     }
     if (!joinFromVehicle(pose)) {
       // The vehicle flew on while this was planned and no waypoint of the new path is in
@@ -515,7 +584,8 @@ void Explorer::planSlice(TimeUs now_us, const Pose2& pose, std::uint32_t planner
       startPlanning(now_us, pose);
       return;
     }
-    const float final_heading = target_is_search_ ? NAN : target_.heading_rad;
+    // A run ends at its exit, where the next target decides the heading.
+    const float final_heading = (target_is_search_ || run_active_) ? NAN : target_.heading_rad;
     replanning_ = false;
     if (los_.follow(flown_path_, final_heading) == LosError::ok) {
       motion_ = Motion::following;
@@ -584,6 +654,10 @@ void Explorer::updateMotion(TimeUs now_us, const Pose2& pose, std::uint32_t plan
       if (replanning_) planSlice(now_us, pose, planner_iterations);
       if (motion_ != Motion::following) break;  // the new plan failed: target abandoned
       const LosOutput lo = los_.update(pose, dt_s);
+      if (run_active_ && (pose.position_ne - planned_target_.position_ne).norm() <
+                             (run_closest_ne_ - planned_target_.position_ne).norm()) {
+        run_closest_ne_ = pose.position_ne;
+      }
       out.surge_mps = guardedSurge(pose, lo);
       out.heading_rad = lo.heading_rad;
       hold_heading_rad_ = lo.heading_rad;
@@ -596,6 +670,11 @@ void Explorer::updateMotion(TimeUs now_us, const Pose2& pose, std::uint32_t plan
         out.surge_mps = 0.0f;
       } else if (lo.status == LosStatus::reached) {
         ++counters_.targets_reached;
+        if (run_active_) {
+          // The run passed its viewpoint: where it came closest is what turns tabu (MIS-13).
+          planned_target_.position_ne = run_closest_ne_;
+          planned_target_.heading_rad = face_run_.heading_rad;
+        }
         motion_ = Motion::dwelling;
         // Stay until the camera has taken a frame from the viewpoint.
         dwell_until_us_ = next_camera_frame_us_ + 1;
@@ -607,12 +686,13 @@ void Explorer::updateMotion(TimeUs now_us, const Pose2& pose, std::uint32_t plan
       break;
     }
     case Motion::dwelling:
-      if (!target_is_search_) out.heading_rad = planned_target_.heading_rad;
+      if (!target_is_search_ && !run_active_) out.heading_rad = planned_target_.heading_rad;
       if (now_us >= dwell_until_us_) {
         // The viewpoint flown to (a search point: the next one follows).
         if (!target_is_search_) nbv_.markReached(planned_target_);
         has_target_ = false;
         target_is_search_ = false;
+        run_active_ = false;
         hold_heading_rad_ = pose.yaw_rad;
         motion_ = Motion::hold;
         next_view_cycle_us_ = now_us;

@@ -17,6 +17,7 @@
 #include "firmware/core/common/sensors.hpp"
 #include "firmware/core/control/los_controller.hpp"
 #include "firmware/core/map/occupancy_mapper.hpp"
+#include "firmware/core/mission/face_run.hpp"
 #include "firmware/core/plan/path.hpp"
 #include "firmware/core/plan/path_join.hpp"
 #include "firmware/core/plan/risk_map.hpp"
@@ -126,6 +127,13 @@ struct ExplorerTuning {
   // in place in front of it (0 = plan to the viewpoint itself). Used only when that leg is
   // free and the vehicle is farther away than the leg is long.
   float camera_approach_leg_m = 6.0f;
+  // Camera viewpoints are flown as face runs (MIS-18, face_run.hpp): the whole straight face
+  // through the viewpoint's target, entered and left at pivots out of camera range, and flown to
+  // its end without a new choice of target. Off: each viewpoint is flown to on its own (MIS-10).
+  // The run's stand-off, lead, pivot distance and clearance are set at configure() from the
+  // camera and the LOS lookahead; the other fields are used as given.
+  bool face_runs = true;
+  FaceRunParams face_run{};
   // Search (MIS-04): the box is tiled (tiles of search_spacing_m, at most 16 a side); a tile's
   // centre is visited only while at least search_min_unseen_fraction of the cells within
   // search_radius_m of it are still unseen (half the sonar's default range: from the centre the
@@ -166,6 +174,9 @@ struct ExplorerCounters {
   std::uint64_t wide_frontier_viewpoints = 0;  // end-game range viewpoints (VIEW-25, MIS-14)
   std::uint64_t viewpoints_unreachable = 0;  // dropped: in water the vehicle cannot reach
   std::uint64_t viewpoints_beyond_water = 0;  // dropped: reachable only through unseen cells (MIS-17)
+  std::uint64_t face_runs = 0;            // camera targets flown as a face run (MIS-18)
+  std::uint64_t face_runs_refused = 0;    // camera targets with no run: flown to on their own
+  std::uint64_t face_run_resumes = 0;     // a re-plan on the run's line: the rest flown straight
 };
 
 // The real MissionCore. About 3.5 MB of state: place it in static storage.
@@ -205,6 +216,10 @@ class Explorer final : public MissionCore {
   void startPlanning(TimeUs now_us, const Pose2& pose);
   void planSlice(TimeUs now_us, const Pose2& pose, std::uint32_t planner_iterations);
   bool findValidStart(const Vec2f& near_ne, Vec2f& start_ne) const;
+  // MIS-18: on a re-plan while the vehicle is on the run's line, fly the rest of it straight.
+  bool resumeFaceRun(const Vec2f& start_ne);
+  // Appends p to flown_path_ with its segment cost (nothing when full or p is the last point).
+  void appendToFlownPath(const Vec2f& p_ne);
   // findValidStart's search radius: an escape leads at most this far [m].
   static constexpr float kEscapeRadiusM = 3.0f;
   // MIS-15: makes flown_path_ start where the vehicle is, through a valid motion. False when no
@@ -250,6 +265,9 @@ class Explorer final : public MissionCore {
   bool target_is_search_ = false;   // heading for the box centre, nothing found yet
   bool replanning_ = false;         // following the old path while planning to a new target
   bool approach_leg_ = false;       // the plan aims at the approach point: append the leg
+  bool run_active_ = false;         // the target is flown as face_run_ (MIS-18)
+  FaceRun face_run_{};
+  Vec2f run_closest_ne_{0.0f, 0.0f};  // on the run, where the vehicle came closest to its viewpoint
   bool search_done_ = false;
   std::array<std::uint64_t, kSearchTilesPerSide * kSearchTilesPerSide / 64> search_visited_{};  // bit i: tile i done
   std::uint64_t plan_iterations_ = 0;

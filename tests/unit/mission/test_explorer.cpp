@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "firmware/core/mission/explorer.hpp"
 #include "tests/support/alloc_guard.hpp"
@@ -108,7 +109,8 @@ struct BlockScene {
   Block block{6.0f, 8.0f, -8.0f, 8.0f};
   SweepingSonar sonar;
   ExplorerOutput out;
-  BlockScene() {
+  explicit BlockScene(const ExplorerTuning& tuning = ExplorerTuning{}) {
+    g_explorer.setTuning(tuning);
     GridConfigError ge;
     REQUIRE(g_explorer.configure(wallSpec(), ge) == ExplorerError::ok);
     v.nav.north_m = -5.0f;
@@ -253,8 +255,11 @@ TEST_CASE("MIS-08 a starved planner only plans slower: the viewpoint is not give
 TEST_CASE("MIS-10 MIS-11 MIS-17 camera viewpoints are approached along their heading; none lies in sealed water",
           "[mission]") {
   // The block scene with a sonar that misses one detection in four: missed beams pass through
-  // the block and mark water behind its walls.
-  BlockScene scene;
+  // the block and mark water behind its walls. Face runs off: MIS-10 is how a camera viewpoint
+  // is flown to when it has no run (MIS-18).
+  ExplorerTuning tuning;
+  tuning.face_runs = false;
+  BlockScene scene(tuning);
   const ExplorerOutput& out = scene.out;
   const float leg_m = g_explorer.tuning().camera_approach_leg_m;
   REQUIRE(leg_m > 0.0f);
@@ -308,8 +313,14 @@ TEST_CASE("MIS-10 MIS-11 MIS-17 camera viewpoints are approached along their hea
 TEST_CASE("MIS-13 a viewpoint is marked reached only where the vehicle has been", "[mission]") {
   // The block scene with one missed detection in five: the map keeps changing, so a kept
   // target creeps from cycle to cycle. However it creeps, what the next-best view remembers as
-  // reached (and so tabu) is where the vehicle went: within the arrival tolerance of it.
-  BlockScene scene;
+  // reached (and so tabu) is where the vehicle went: within the arrival tolerance of it, for a
+  // viewpoint flown to on its own, and within it of the track, for a face run (MIS-18), which
+  // passes its viewpoint and ends beyond the face.
+  const bool face_runs = GENERATE(false, true);
+  ExplorerTuning tuning;
+  tuning.face_runs = face_runs;
+  BlockScene scene(tuning);
+  std::vector<Vec2f> track;
   const float allowed_m = g_explorer.tuning().los.position_tolerance_m + 0.05f;
   std::size_t visited_before = 0;
   std::uint32_t given_up_before = 0;
@@ -325,14 +336,20 @@ TEST_CASE("MIS-13 a viewpoint is marked reached only where the vehicle has been"
       given_up_before = nbv.unreachableCount();
       REQUIRE(nbv.lastVisited() != nullptr);
       if (!given_up) {
-        const float d = (nbv.lastVisited()->position_ne - scene.position()).norm();
+        float d = (nbv.lastVisited()->position_ne - scene.position()).norm();
+        if (face_runs) {
+          for (const Vec2f& p : track) d = std::min(d, (nbv.lastVisited()->position_ne - p).norm());
+        }
         worst_m = std::max(worst_m, d);
         ++reached_checked;
       }
     }
     scene.move();
+    track.push_back(scene.position());
   }
-  INFO("reached " << reached_checked << ", worst distance to the marked viewpoint " << worst_m << " m");
+  INFO((face_runs ? "face runs: " : "viewpoint by viewpoint: ")
+       << "reached " << reached_checked << ", worst distance to the marked viewpoint " << worst_m << " m");
+  if (face_runs) CHECK(g_explorer.counters().face_runs >= 1);
   CHECK(reached_checked >= 3);
   CHECK(worst_m <= allowed_m);
 }

@@ -1,0 +1,83 @@
+// FaceRun: one straight pass along a structure's face at the camera stand-off, with the turns
+// before and after it made where the camera cannot see the face.
+//
+// Why: every camera frame whose axis meets a structure counts in views_within_5deg, and a vehicle
+// that turns within camera range of a wall sweeps it obliquely. The ground-truth driver that
+// turns only beyond camera range reaches 0.90 and more on the sample worlds; flying viewpoint to
+// viewpoint reaches about half of that (host/sim/doc/views-ceiling.md). A face run takes one
+// camera viewpoint, finds the face it belongs to on the labelled grid (the straight wall through
+// the viewpoint's target, walked both ways until it ends), fits the wall's line, and returns:
+//
+//   entry pivot ── line start ══════ face ══════ line end ── exit pivot
+//
+// - the stand-off line parallel to the fitted wall, `lead_m` beyond each end of the face, so the
+//   vehicle is straight and square before the face begins and until it has passed;
+// - a pivot at each end on the corner's exterior bisector (the corner assumed square),
+//   `pivot_distance_m` from the face's end, where the vehicle turns with both faces of a square
+//   corner out of camera range. A pivot is used only where the map allows it (valid, inside the
+//   box, `pivot_clearance_m` from every obstacle); otherwise the run starts or ends on the line.
+// The stand-off line is cut where it comes closer than `line_clearance_m` to any obstacle (a
+// reflex corner, a neighbouring structure) and must be a valid motion as a whole.
+//
+// Pure function of the grid and the risk map; no allocation; every loop bounded by the walk
+// length (max_face_m / resolution) times the band (2 band_m / resolution).
+#pragma once
+
+#include <cstdint>
+
+#include "firmware/core/common/geometry.hpp"
+#include "firmware/core/common/grid.hpp"
+#include "firmware/core/plan/risk_map.hpp"
+#include "firmware/core/view/viewpoints.hpp"
+
+namespace uvp {
+
+struct FaceRunParams {
+  float standoff_m = 2.5f;         // from the wall, as the camera viewpoints (ViewParams)
+  float lead_m = 2.5f;             // line beyond each face end: LOS lookahead + half a metre
+  float pivot_distance_m = 5.7f;   // pivot from the face end: camera range + 0.7 m of drift
+  float pivot_clearance_m = 5.0f;  // a pivot this far from every obstacle (camera range)
+  float line_clearance_m = 1.5f;   // the stand-off line is cut where it comes closer
+  float max_gap_m = 1.0f;          // a face continues across unmapped stretches this long
+  float band_m = 1.0f;             // the wall is looked for this far either side of its line
+  float max_step_offset_m = 0.75f; // the wall may shift this much per step (else it ends)
+  float max_face_m = 60.0f;        // walk bound in each direction
+  float min_line_m = 1.0f;         // shorter usable lines are no run
+};
+
+enum class FaceRunParamsError : std::uint8_t {
+  ok = 0,
+  not_finite,          // a parameter is NaN or infinite
+  standoff_not_positive,
+  lengths_not_positive,  // lead, pivot distance, gap, band, step offset, max face, min line
+  clearance_out_of_order,  // need 0 < line_clearance <= standoff, pivot_clearance >= 0
+};
+FaceRunParamsError validate(const FaceRunParams& p);
+const char* describe(FaceRunParamsError e);
+
+enum class FaceRunStatus : std::uint8_t {
+  ok = 0,
+  no_face,         // fewer than three wall samples: no line to fly
+  line_blocked,    // the stand-off line is not valid near the viewpoint, or too short
+  bad_input,       // non-finite viewpoint, grid or risk map not ready
+};
+const char* describe(FaceRunStatus s);
+
+struct FaceRun {
+  Vec2f entry_ne{0.0f, 0.0f};       // arrive here (a pivot, or line_start_ne)
+  Vec2f line_start_ne{0.0f, 0.0f};  // the straight pass along the face...
+  Vec2f line_end_ne{0.0f, 0.0f};    // ...to here
+  Vec2f exit_ne{0.0f, 0.0f};        // leave to here (a pivot, or line_end_ne)
+  bool wide_entry = false;          // entry_ne is a pivot out of camera range
+  bool wide_exit = false;
+  float heading_rad = 0.0f;         // along the line, camera toward the face
+  float face_length_m = 0.0f;       // the wall between its two ends, on the fitted line
+  std::int32_t wall_samples = 0;    // wall points the line was fitted to
+};
+
+// The run for camera viewpoint `vp` (its heading along the face, normal_ne outward from the
+// wall, position at the stand-off). `risk` must be refreshed on `grid`.
+FaceRunStatus planFaceRun(const Grid& grid, const RiskMap& risk, const Viewpoint& vp,
+                          const FaceRunParams& params, FaceRun& run);
+
+}  // namespace uvp

@@ -1,0 +1,171 @@
+// Face runs (MIS-18 in firmware/core/mission/sdd.md): planFaceRun on hand-labelled grids.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "firmware/core/mission/face_run.hpp"
+#include "tests/support/alloc_guard.hpp"
+
+using namespace uvp;
+
+namespace {
+
+Grid g_grid;      // static storage, as on the vehicle
+RiskMap g_risk;
+
+struct Rect {
+  float n0, n1, e0, e1;
+  // Distance from p to the rectangle (0 inside).
+  float distance(const Vec2f& p) const {
+    const float dn = std::max({n0 - p.x(), 0.0f, p.x() - n1});
+    const float de = std::max({e0 - p.y(), 0.0f, p.y() - e1});
+    return std::hypot(dn, de);
+  }
+};
+
+// A 60 m x 60 m box at 0.5 m, every cell empty but those inside the rectangles (occupied).
+void makeMap(std::initializer_list<Rect> rects) {
+  GridGeometry g;
+  REQUIRE(GridGeometry::make(Vec2f(-30.0f, -30.0f), Vec2f(60.0f, 60.0f), 0.5f, g) == GridConfigError::ok);
+  REQUIRE(g_grid.configure(g) == GridConfigError::ok);
+  for (std::int32_t i = 0; i < g.cellCount(); ++i) {
+    const CellCoord c = g.coordOf(i);
+    const Vec2f p = g.centreOf(c);
+    bool inside = false;
+    for (const Rect& r : rects) inside = inside || r.distance(p) == 0.0f;
+    g_grid.setLabel(c, inside ? CellLabel::occupied : CellLabel::empty);
+  }
+  RiskParams rp;
+  rp.vehicle_radius_m = 0.9f;
+  REQUIRE(g_risk.setParams(rp) == RiskMapError::ok);
+  REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+}
+
+// A camera viewpoint (camera on the right) 2.5 m out from the wall point `wall_ne` along the
+// outward normal at `normal_deg`, heading along the wall with the wall on its right.
+Viewpoint cameraViewpoint(const Vec2f& wall_ne, float normal_deg) {
+  Viewpoint v;
+  v.kind = ViewpointKind::camera;
+  v.normal_ne = headingVector(degToRad(normal_deg));
+  v.position_ne = wall_ne + 2.5f * v.normal_ne;
+  v.heading_rad = wrapPi(degToRad(normal_deg) + kPi / 2.0f);  // right camera axis = -normal
+  v.target = g_grid.geometry().cellOf(wall_ne - 0.25f * v.normal_ne);
+  return v;
+}
+
+float headingErrorDeg(float a_rad, float b_deg) { return std::fabs(radToDeg(wrapPi(a_rad - degToRad(b_deg)))); }
+
+}  // namespace
+
+TEST_CASE("MIS-18 a face run flies the whole face straight, square, with pivots out of camera range",
+          "[face_run]") {
+  // A 12 m x 4 m block; the viewpoint looks at the south face 2 m from its east end. The face
+  // runs from east -6 to +6; flying it with the camera (right) on it means heading west.
+  const Rect block{0.0f, 4.0f, -6.0f, 6.0f};
+  makeMap({block});
+  const Viewpoint vp = cameraViewpoint(Vec2f(0.0f, 4.0f), 180.0f);
+  FaceRunParams params;
+  FaceRun run;
+  REQUIRE(planFaceRun(g_grid, g_risk, vp, params, run) == FaceRunStatus::ok);
+  INFO("start " << run.line_start_ne.transpose() << " end " << run.line_end_ne.transpose()
+                << " entry " << run.entry_ne.transpose() << " exit " << run.exit_ne.transpose());
+  CHECK(headingErrorDeg(run.heading_rad, -90.0f) < 1.0f);
+  // Along the face, at the stand-off (the map knows the wall to half a cell).
+  for (float f = 0.0f; f <= 1.0f; f += 0.1f) {
+    const Vec2f p = run.line_start_ne + f * (run.line_end_ne - run.line_start_ne);
+    CHECK(std::fabs(p.x() - (0.0f - 2.5f)) < 0.4f);
+  }
+  // Beyond both ends of the face by the lead (within a cell).
+  CHECK(run.line_start_ne.y() >= 6.0f + params.lead_m - 0.5f);
+  CHECK(run.line_end_ne.y() <= -6.0f - params.lead_m + 0.5f);
+  CHECK(run.face_length_m == Approx(12.0f).margin(1.0f));
+  // Both turns out of camera range of the block, and every leg a valid motion.
+  REQUIRE(run.wide_entry);
+  REQUIRE(run.wide_exit);
+  CHECK(block.distance(run.entry_ne) >= 5.0f);
+  CHECK(block.distance(run.exit_ne) >= 5.0f);
+  CHECK(g_risk.motionValid(run.entry_ne, run.line_start_ne));
+  CHECK(g_risk.motionValid(run.line_start_ne, run.line_end_ne));
+  CHECK(g_risk.motionValid(run.line_end_ne, run.exit_ne));
+  // The entry lies before the face and out from it, the exit after it: the legs to and from the
+  // line point the camera past the face's ends.
+  CHECK(run.entry_ne.y() > 6.0f);
+  CHECK(run.exit_ne.y() < -6.0f);
+  CHECK(run.entry_ne.x() < -2.5f);
+  CHECK(run.exit_ne.x() < -2.5f);
+}
+
+TEST_CASE("MIS-18 a viewpoint at a corner, normal between two faces, runs along one face, not the diagonal",
+          "[face_run]") {
+  // Near the south-east corner of a 12 m x 4 m block, the normal estimate points south-east.
+  const Rect block{0.0f, 4.0f, -6.0f, 6.0f};
+  makeMap({block});
+  const float normal_deg = GENERATE(140.0f, 150.0f, 160.0f);
+  const Viewpoint vp = cameraViewpoint(Vec2f(0.0f, 5.5f), normal_deg);
+  FaceRun run;
+  REQUIRE(planFaceRun(g_grid, g_risk, vp, FaceRunParams{}, run) == FaceRunStatus::ok);
+  INFO("normal " << normal_deg << " heading " << radToDeg(run.heading_rad));
+  // The south face (12 m) is the longer of the two faces at that corner.
+  CHECK(headingErrorDeg(run.heading_rad, -90.0f) < 2.0f);
+  CHECK(run.face_length_m > 10.0f);
+}
+
+TEST_CASE("MIS-18 near another structure the line is cut and the turn is not called out of range",
+          "[face_run]") {
+  // A wall across the west end of the south face's stand-off line, 2 m beyond the face's end:
+  // a reflex corner. The line must stop 1.5 m short of it, and there is no pivot at that end.
+  const Rect block{0.0f, 4.0f, -6.0f, 6.0f};
+  const Rect wall{-10.0f, 4.0f, -9.0f, -8.0f};
+  makeMap({block, wall});
+  const Viewpoint vp = cameraViewpoint(Vec2f(0.0f, 2.0f), 180.0f);
+  FaceRunParams params;
+  FaceRun run;
+  REQUIRE(planFaceRun(g_grid, g_risk, vp, params, run) == FaceRunStatus::ok);
+  INFO("end " << run.line_end_ne.transpose() << " exit " << run.exit_ne.transpose());
+  CHECK(wall.distance(run.line_end_ne) >= params.line_clearance_m - 0.5f);
+  CHECK(run.line_end_ne.y() > -8.0f);
+  CHECK_FALSE(run.wide_exit);
+  CHECK(run.exit_ne == run.line_end_ne);
+  // The east end is free: its pivot stays.
+  CHECK(run.wide_entry);
+}
+
+TEST_CASE("MIS-18 bad inputs get a defined answer; planning a run allocates nothing", "[face_run]") {
+  const Rect block{0.0f, 4.0f, -6.0f, 6.0f};
+  makeMap({block});
+  FaceRun run;
+  // No wall through the target: open water.
+  Viewpoint open = cameraViewpoint(Vec2f(-15.0f, 0.0f), 180.0f);
+  CHECK(planFaceRun(g_grid, g_risk, open, FaceRunParams{}, run) == FaceRunStatus::no_face);
+  // Non-finite viewpoint.
+  Viewpoint bad = cameraViewpoint(Vec2f(0.0f, 0.0f), 180.0f);
+  bad.heading_rad = std::nanf("");
+  CHECK(planFaceRun(g_grid, g_risk, bad, FaceRunParams{}, run) == FaceRunStatus::bad_input);
+  // A stand-off line inside another structure.
+  makeMap({block, Rect{-4.0f, -1.0f, -10.0f, 10.0f}});
+  const Viewpoint blocked = cameraViewpoint(Vec2f(0.0f, 0.0f), 180.0f);
+  CHECK(planFaceRun(g_grid, g_risk, blocked, FaceRunParams{}, run) == FaceRunStatus::line_blocked);
+  // Parameters: each refusal names the problem.
+  FaceRunParams p;
+  p.line_clearance_m = 3.0f;  // more than the stand-off
+  CHECK(validate(p) == FaceRunParamsError::clearance_out_of_order);
+  CHECK(planFaceRun(g_grid, g_risk, cameraViewpoint(Vec2f(0.0f, 0.0f), 180.0f), p, run) ==
+        FaceRunStatus::bad_input);
+  p = FaceRunParams{};
+  p.band_m = std::nanf("");
+  CHECK(validate(p) == FaceRunParamsError::not_finite);
+  p = FaceRunParams{};
+  p.lead_m = 0.0f;
+  CHECK(validate(p) == FaceRunParamsError::lengths_not_positive);
+  CHECK(std::string(describe(FaceRunParamsError::clearance_out_of_order)).find("clearance") != std::string::npos);
+  CHECK(std::string(describe(FaceRunStatus::line_blocked)).find("blocked") != std::string::npos);
+
+  makeMap({block});
+  const Viewpoint vp = cameraViewpoint(Vec2f(0.0f, 0.0f), 180.0f);
+  const test::AllocationGuard guard;
+  const FaceRunStatus status = planFaceRun(g_grid, g_risk, vp, FaceRunParams{}, run);
+  CHECK(guard.allocations() == 0);
+  CHECK(status == FaceRunStatus::ok);
+}
