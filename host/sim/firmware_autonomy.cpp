@@ -194,6 +194,9 @@ std::string FirmwareAutonomy::diagnosticsJson() const {
                    {"wide_frontier_viewpoints", e.wide_frontier_viewpoints},
                    {"viewpoints_unreachable", e.viewpoints_unreachable},
                    {"viewpoints_beyond_water", e.viewpoints_beyond_water},
+                   {"face_runs", e.face_runs}, {"face_runs_refused", e.face_runs_refused},
+                   {"face_run_resumes", e.face_run_resumes},
+                   {"face_run_extensions", e.face_run_extensions},
                    {"phase", static_cast<int>(impl_->explorer.phase())},
                    {"last_planner_error", describe(impl_->explorer.lastPlannerError())},
                    {"viewpoints_left", impl_->explorer.viewpoints().size()}};

@@ -64,6 +64,18 @@ if(TARGET uvp-sim)
   set_tests_properties(sim_harbor_end_face PROPERTIES LABELS sim TIMEOUT 300)
 endif()
 
+# Face runs (MIS-18, firmware/core/mission/sdd.md): single-block, seed 1, default noise, views
+# within 5 deg >= 0.85 (0.93 measured; 0.49 flying viewpoint to viewpoint). Harsh harbor, seed 3:
+# a corner viewpoint whose run passed 2.5 m from it was chosen again after every run, for ever
+# (timeout at 3279 s); since a viewpoint is not given a second run, the mission ends by itself.
+if(TARGET uvp-sim)
+  add_test(NAME sim_face_runs_views
+           COMMAND sh -c "rm -rf '${_out}/face-runs' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/single-block.yaml' --quiet --seed 1 --out '${_out}/face-runs' && '$<TARGET_FILE:check_run>' metrics '${_out}/face-runs/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98 --min-views 0.85")
+  add_test(NAME sim_harbor_harsh_no_repeated_run
+           COMMAND sh -c "rm -rf '${_out}/harbor-repeat' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/harbor.yaml' --quiet --noise harsh --seed 3 --out '${_out}/harbor-repeat' && '$<TARGET_FILE:check_run>' metrics '${_out}/harbor-repeat/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98")
+  set_tests_properties(sim_face_runs_views sim_harbor_harsh_no_repeated_run PROPERTIES LABELS sim TIMEOUT 300)
+endif()
+
 # Unseen worlds (issue 4): outlines the method was not tuned on. In-process, seed 1 each: the
 # mission ends by itself, no collision, every structure covered (>= 95 % of each outline, which
 # metrics.json reports as structures_completed == structures_total) and coverage >= 0.95.

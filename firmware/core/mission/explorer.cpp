@@ -125,6 +125,8 @@ ExplorerError Explorer::configure(const MissionSpec& spec, GridConfigError& grid
   target_is_search_ = false;
   replanning_ = false;
   run_active_ = false;
+  recent_run_count_ = 0;
+  next_recent_run_ = 0;
   search_done_ = false;
   search_visited_.fill(0);
   have_last_step_ = false;
@@ -196,6 +198,7 @@ void Explorer::viewCycle(TimeUs now_us, const Pose2& pose) {
     motion_ = Motion::hold;
     if (has_target_) startPlanning(now_us, pose);
   }
+  if (run_active_ && motion_ == Motion::following && !replanning_) extendFaceRun(pose);
   (void)generator_.generate(grid_, objects_, viewpoints_);  // capacity: counted in stats()
   // Viewpoints in water the vehicle cannot get to (inside a structure, behind a gap narrower
   // than the vehicle) are dropped before anyone plans to them (MIS-11): a plan there could only
@@ -440,7 +443,15 @@ void Explorer::startPlanning(TimeUs now_us, const Pose2& pose) {
   // Camera viewpoint: the run along its face (MIS-18), planned afresh on the current map.
   const bool was_run = run_active_;
   run_active_ = false;
-  if (camera_target && tuning_.face_runs) {
+  // A viewpoint chosen again after a run of its own (the run did not resolve it: its line did
+  // not pass the viewpoint, so what was marked visited does not cover it) is flown to on its
+  // own, and then turns tabu where the vehicle stood: no run is repeated forever.
+  bool after_own_run = false;
+  for (std::size_t i = 0; i < recent_run_count_; ++i) {  // bound: kRecentRunTargets
+    after_own_run = after_own_run ||
+                    (recent_run_targets_[i] - target_.position_ne).norm() <= kRunRepeatRadiusM;
+  }
+  if (camera_target && tuning_.face_runs && !after_own_run) {
     FaceRun run;
     if (planFaceRun(grid_, risk_, target_, tuning_.face_run, run) == FaceRunStatus::ok) {
       if (!was_run) ++counters_.face_runs;
@@ -448,7 +459,10 @@ void Explorer::startPlanning(TimeUs now_us, const Pose2& pose) {
       run_active_ = true;
       if (!was_run) run_closest_ne_ = start;  // the vehicle's place nearest the viewpoint so far
       planned_target_ = target_;
-      if (was_run && resumeFaceRun(start)) return;
+      if (was_run && resumeFaceRun(start)) {
+        ++counters_.face_run_resumes;
+        return;
+      }
       goal = run.entry_ne;
     } else {
       ++counters_.face_runs_refused;
@@ -512,9 +526,36 @@ bool Explorer::resumeFaceRun(const Vec2f& start_ne) {
   replanning_ = false;
   if (los_.follow(flown_path_, NAN) != LosError::ok) return false;
   motion_ = Motion::following;
-  ++counters_.face_run_resumes;
   ++counters_.paths_flown;
   return true;
+}
+
+void Explorer::extendFaceRun(const Pose2& pose) {
+  // The sonar keeps mapping the face while the vehicle flies along it: a run planned when only
+  // part of it was known would end at the part's end and turn there, within camera range of the
+  // rest. The same line found longer on the new map is flown on to its new end.
+  FaceRun found;
+  if (planFaceRun(grid_, risk_, target_, tuning_.face_run, found) != FaceRunStatus::ok) return;
+  const Vec2f along = headingVector(face_run_.heading_rad);
+  const Vec2f moved = found.line_end_ne - face_run_.line_end_ne;
+  const float beyond_m = moved.dot(along);
+  const float across_m = std::fabs(moved.x() * along.y() - moved.y() * along.x());
+  constexpr float kSameLineM = 0.5f;
+  constexpr float kSameLineRad = degToRad(3.0f);
+  if (std::fabs(wrapPi(found.heading_rad - face_run_.heading_rad)) > kSameLineRad ||
+      across_m > kSameLineM || beyond_m < grid_.geometry().resolution_m) {
+    return;
+  }
+  const FaceRun flown = face_run_;
+  face_run_.line_end_ne = found.line_end_ne;
+  face_run_.exit_ne = found.exit_ne;
+  face_run_.wide_exit = found.wide_exit;
+  face_run_.face_length_m += beyond_m;
+  if (resumeFaceRun(pose.position_ne)) {
+    ++counters_.face_run_extensions;
+  } else {
+    face_run_ = flown;  // not on the line yet (or its rest is blocked): the path stays as it is
+  }
 }
 
 void Explorer::appendToFlownPath(const Vec2f& p_ne) {
@@ -671,9 +712,13 @@ void Explorer::updateMotion(TimeUs now_us, const Pose2& pose, std::uint32_t plan
       } else if (lo.status == LosStatus::reached) {
         ++counters_.targets_reached;
         if (run_active_) {
-          // The run passed its viewpoint: where it came closest is what turns tabu (MIS-13).
+          // The run passed its viewpoint: where it came closest is what turns tabu (MIS-13),
+          // with the viewpoint's own heading, so that the viewpoint matches it.
           planned_target_.position_ne = run_closest_ne_;
           planned_target_.heading_rad = face_run_.heading_rad;
+          recent_run_targets_[next_recent_run_] = target_.position_ne;  // the oldest goes
+          next_recent_run_ = (next_recent_run_ + 1) % kRecentRunTargets;
+          recent_run_count_ = std::min(recent_run_count_ + 1, kRecentRunTargets);
         }
         motion_ = Motion::dwelling;
         // Stay until the camera has taken a frame from the viewpoint.

@@ -177,6 +177,7 @@ struct ExplorerCounters {
   std::uint64_t face_runs = 0;            // camera targets flown as a face run (MIS-18)
   std::uint64_t face_runs_refused = 0;    // camera targets with no run: flown to on their own
   std::uint64_t face_run_resumes = 0;     // a re-plan on the run's line: the rest flown straight
+  std::uint64_t face_run_extensions = 0;  // the face found longer while flown: run on to its end
 };
 
 // The real MissionCore. About 3.5 MB of state: place it in static storage.
@@ -201,6 +202,8 @@ class Explorer final : public MissionCore {
   const GenerateStats& viewpointStats() const { return generator_.stats(); }
   const RiskMap& riskMap() const { return risk_; }
   const Path& flownPath() const { return flown_path_; }  // the path LOS follows (may be empty)
+  // The face run being flown or planned to (MIS-18), or nullptr.
+  const FaceRun* activeFaceRun() const { return run_active_ ? &face_run_ : nullptr; }
   const OccupancyMapper& mapper() const { return mapper_; }
   const ExplorerCounters& counters() const { return counters_; }
   ExplorerPhase phase() const { return phase_; }
@@ -218,6 +221,8 @@ class Explorer final : public MissionCore {
   bool findValidStart(const Vec2f& near_ne, Vec2f& start_ne) const;
   // MIS-18: on a re-plan while the vehicle is on the run's line, fly the rest of it straight.
   bool resumeFaceRun(const Vec2f& start_ne);
+  // MIS-18: the run's face found longer on the new map: fly on to the new end.
+  void extendFaceRun(const Pose2& pose);
   // Appends p to flown_path_ with its segment cost (nothing when full or p is the last point).
   void appendToFlownPath(const Vec2f& p_ne);
   // findValidStart's search radius: an escape leads at most this far [m].
@@ -268,6 +273,13 @@ class Explorer final : public MissionCore {
   bool run_active_ = false;         // the target is flown as face_run_ (MIS-18)
   FaceRun face_run_{};
   Vec2f run_closest_ne_{0.0f, 0.0f};  // on the run, where the vehicle came closest to its viewpoint
+  // Targets of the last runs flown to their end; a viewpoint within kRunRepeatRadiusM of one
+  // gets no run (MIS-18).
+  static constexpr std::size_t kRecentRunTargets = 8;
+  static constexpr float kRunRepeatRadiusM = 1.5f;
+  std::array<Vec2f, kRecentRunTargets> recent_run_targets_{};
+  std::size_t recent_run_count_ = 0;
+  std::size_t next_recent_run_ = 0;  // the oldest entry, replaced next when all are in use
   bool search_done_ = false;
   std::array<std::uint64_t, kSearchTilesPerSide * kSearchTilesPerSide / 64> search_visited_{};  // bit i: tile i done
   std::uint64_t plan_iterations_ = 0;

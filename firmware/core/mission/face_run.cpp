@@ -9,14 +9,14 @@ FaceRunParamsError validate(const FaceRunParams& p) {
   const float all[] = {p.standoff_m,      p.lead_m,           p.pivot_distance_m,
                        p.pivot_clearance_m, p.line_clearance_m, p.max_gap_m,
                        p.band_m,          p.max_step_offset_m, p.max_face_m,
-                       p.min_line_m};
+                       p.min_line_m,       p.min_face_m};
   for (float v : all) {
     if (!std::isfinite(v)) return FaceRunParamsError::not_finite;
   }
   if (!(p.standoff_m > 0.0f)) return FaceRunParamsError::standoff_not_positive;
   if (!(p.lead_m > 0.0f) || !(p.pivot_distance_m > 0.0f) || !(p.max_gap_m > 0.0f) ||
       !(p.band_m > 0.0f) || !(p.max_step_offset_m > 0.0f) || !(p.max_face_m > 0.0f) ||
-      !(p.min_line_m > 0.0f)) {
+      !(p.min_line_m > 0.0f) || !(p.min_face_m > 0.0f)) {
     return FaceRunParamsError::lengths_not_positive;
   }
   if (!(p.line_clearance_m > 0.0f) || p.line_clearance_m > p.standoff_m ||
@@ -32,7 +32,7 @@ const char* describe(FaceRunParamsError e) {
     case FaceRunParamsError::not_finite: return "face run: every parameter must be finite";
     case FaceRunParamsError::standoff_not_positive: return "face run: stand-off must be > 0";
     case FaceRunParamsError::lengths_not_positive:
-      return "face run: lead, pivot distance, gap, band, step offset, max face and min line must be > 0";
+      return "face run: lead, pivot distance, gap, band, step offset, max face, min line and min face must be > 0";
     case FaceRunParamsError::clearance_out_of_order:
       return "face run: need 0 < line clearance <= stand-off and pivot clearance >= 0";
   }
@@ -42,7 +42,7 @@ const char* describe(FaceRunParamsError e) {
 const char* describe(FaceRunStatus s) {
   switch (s) {
     case FaceRunStatus::ok: return "ok";
-    case FaceRunStatus::no_face: return "no straight wall through the viewpoint's target";
+    case FaceRunStatus::no_face: return "no straight wall of min_face_m through the viewpoint's target";
     case FaceRunStatus::line_blocked: return "the stand-off line is blocked near the viewpoint";
     case FaceRunStatus::bad_input: return "non-finite viewpoint or map not ready";
   }
@@ -184,6 +184,7 @@ FaceRunStatus planFaceRun(const Grid& grid, const RiskMap& risk, const Viewpoint
   const Vec2f c0 = wall0 + fit.t_min * u0 + (offset + slope * fit.t_min) * n0;
   const Vec2f c1 = wall0 + fit.t_max * u0 + (offset + slope * fit.t_max) * n0;
   const float length_m = (c1 - c0).dot(u_fit);
+  if (!(length_m >= params.min_face_m)) return FaceRunStatus::no_face;
   const Vec2f line0 = c0 + params.standoff_m * n_fit;  // tau = 0: abreast of the face's start
   auto linePoint = [&](float tau) { return Vec2f(line0 + tau * u_fit); };
   auto lineOk = [&](float tau) {

@@ -43,13 +43,16 @@ struct FaceRunParams {
   float max_step_offset_m = 0.75f; // the wall may shift this much per step (else it ends)
   float max_face_m = 60.0f;        // walk bound in each direction
   float min_line_m = 1.0f;         // shorter usable lines are no run
+  // Shorter faces are no run: over a few cells the wall's direction is not known to 5 deg (a
+  // 2 m face seen at grazing angles gave a line 8 deg off).
+  float min_face_m = 3.0f;
 };
 
 enum class FaceRunParamsError : std::uint8_t {
   ok = 0,
   not_finite,          // a parameter is NaN or infinite
   standoff_not_positive,
-  lengths_not_positive,  // lead, pivot distance, gap, band, step offset, max face, min line
+  lengths_not_positive,  // lead, pivot distance, gap, band, step offset, max face, min line, min face
   clearance_out_of_order,  // need 0 < line_clearance <= standoff, pivot_clearance >= 0
 };
 FaceRunParamsError validate(const FaceRunParams& p);
@@ -57,7 +60,7 @@ const char* describe(FaceRunParamsError e);
 
 enum class FaceRunStatus : std::uint8_t {
   ok = 0,
-  no_face,         // fewer than three wall samples: no line to fly
+  no_face,         // fewer than three wall samples, or a face shorter than min_face_m
   line_blocked,    // the stand-off line is not valid near the viewpoint, or too short
   bad_input,       // non-finite viewpoint, grid or risk map not ready
 };

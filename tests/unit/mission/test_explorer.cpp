@@ -350,8 +350,47 @@ TEST_CASE("MIS-13 a viewpoint is marked reached only where the vehicle has been"
   INFO((face_runs ? "face runs: " : "viewpoint by viewpoint: ")
        << "reached " << reached_checked << ", worst distance to the marked viewpoint " << worst_m << " m");
   if (face_runs) CHECK(g_explorer.counters().face_runs >= 1);
-  CHECK(reached_checked >= 3);
+  CHECK(reached_checked >= (face_runs ? 2 : 3));  // a run covers a whole face: fewer targets
   CHECK(worst_m <= allowed_m);
+}
+
+TEST_CASE("MIS-18 block scene: camera targets are flown as straight runs along the faces, turning out of camera range",
+          "[mission]") {
+  // The block scene, face runs on (the default). Every run the explorer flies lies along one of
+  // the block's faces, square to it within 2 deg, 2.5 m out (the map knows the wall to half a
+  // cell); its turns, when called out of range, are beyond the camera's 5 m from the block; and
+  // the flown path ends with the run: line start, line end, exit.
+  BlockScene scene;
+  int runs_checked = 0;
+  std::uint64_t flown_before = 0;
+  for (int k = 0; k < 3000 && scene.out.phase != ExplorerPhase::complete; ++k) {
+    scene.tick(k, 100);
+    const FaceRun* run = g_explorer.activeFaceRun();
+    const ExplorerCounters& c = g_explorer.counters();
+    const bool new_path = c.paths_flown != flown_before;
+    flown_before = c.paths_flown;
+    if (run == nullptr || !new_path) continue;
+    ++runs_checked;
+    const float to_face_deg = radToDeg(wrapPi(run->heading_rad));
+    const float off_square_deg = std::fabs(to_face_deg - 90.0f * std::round(to_face_deg / 90.0f));
+    INFO("run " << runs_checked << " heading " << to_face_deg << " start " << run->line_start_ne.transpose()
+                << " end " << run->line_end_ne.transpose());
+    CHECK(off_square_deg < 2.0f);
+    const Vec2f mid = 0.5f * (run->line_start_ne + run->line_end_ne);
+    CHECK(scene.block.distance(mid) == Approx(2.5f).margin(0.5f));
+    if (run->wide_entry) CHECK(scene.block.distance(run->entry_ne) >= 5.0f);
+    if (run->wide_exit) CHECK(scene.block.distance(run->exit_ne) >= 5.0f);
+    const auto& pts = g_explorer.flownPath().points_ne;
+    REQUIRE(pts.size() >= 2);
+    INFO("path of " << pts.size() << ": ... " << pts[pts.size() - 2].transpose() << " -> " << pts.back().transpose()
+                    << "; entry " << run->entry_ne.transpose() << " exit " << run->exit_ne.transpose());
+    CHECK((pts.back() - run->exit_ne).norm() < 1e-3f);
+  }
+  const ExplorerCounters& c = g_explorer.counters();
+  INFO("runs " << c.face_runs << " refused " << c.face_runs_refused << " resumed " << c.face_run_resumes
+               << " extended " << c.face_run_extensions);
+  CHECK(runs_checked >= 2);
+  CHECK(c.face_runs >= 2);
 }
 
 TEST_CASE("MIS-15 a path planned while the vehicle moved is flown from where the vehicle is",
