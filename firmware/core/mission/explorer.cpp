@@ -518,13 +518,13 @@ bool Explorer::resumeFaceRun(const Vec2f& start_ne) {
       !risk_.motionValid(start_ne, face_run_.line_end_ne)) {
     return false;
   }
-  flown_path_.clear();
-  (void)flown_path_.points_ne.push_back(start_ne);  // empty path: room for the first points
-  flown_path_.cost = 0.0f;
-  appendToFlownPath(face_run_.line_end_ne);
-  appendToFlownPath(face_run_.exit_ne);
+  Path rest;
+  (void)rest.points_ne.push_back(start_ne);  // empty path: room for the first points
+  appendToPath(rest, face_run_.line_end_ne);
+  appendToPath(rest, face_run_.exit_ne);
+  if (los_.follow(rest, NAN) != LosError::ok) return false;  // the path flown stays as it was
+  flown_path_ = rest;
   replanning_ = false;
-  if (los_.follow(flown_path_, NAN) != LosError::ok) return false;
   motion_ = Motion::following;
   ++counters_.paths_flown;
   return true;
@@ -558,10 +558,10 @@ void Explorer::extendFaceRun(const Pose2& pose) {
   }
 }
 
-void Explorer::appendToFlownPath(const Vec2f& p_ne) {
-  auto& pts = flown_path_.points_ne;
+void Explorer::appendToPath(Path& path, const Vec2f& p_ne) const {
+  auto& pts = path.points_ne;
   if (pts.empty() || pts.size() >= pts.capacity() || (pts.back() - p_ne).norm() < 1e-3f) return;
-  flown_path_.cost += risk_.segmentCost(pts.back(), p_ne);
+  path.cost += risk_.segmentCost(pts.back(), p_ne);
   (void)pts.push_back(p_ne);  // room checked above
 }
 
@@ -609,11 +609,11 @@ void Explorer::planSlice(TimeUs now_us, const Pose2& pose, std::uint32_t planner
     flown_path_ = planner_.bestPath();
     if (run_active_) {
       // The plan leads to the run's entry; the run itself is straight (MIS-18).
-      appendToFlownPath(face_run_.line_start_ne);
-      appendToFlownPath(face_run_.line_end_ne);
-      appendToFlownPath(face_run_.exit_ne);
+      appendToPath(flown_path_, face_run_.line_start_ne);
+      appendToPath(flown_path_, face_run_.line_end_ne);
+      appendToPath(flown_path_, face_run_.exit_ne);
     } else if (approach_leg_) {
-      appendToFlownPath(target_.position_ne);
+      appendToPath(flown_path_, target_.position_ne);
     }
     if (!joinFromVehicle(pose)) {
       // The vehicle flew on while this was planned and no waypoint of the new path is in
@@ -713,7 +713,7 @@ void Explorer::updateMotion(TimeUs now_us, const Pose2& pose, std::uint32_t plan
         ++counters_.targets_reached;
         if (run_active_) {
           // The run passed its viewpoint: where it came closest is what turns tabu (MIS-13),
-          // with the viewpoint's own heading, so that the viewpoint matches it.
+          // with the heading it flew there.
           planned_target_.position_ne = run_closest_ne_;
           planned_target_.heading_rad = face_run_.heading_rad;
           recent_run_targets_[next_recent_run_] = target_.position_ne;  // the oldest goes

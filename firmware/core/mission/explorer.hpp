@@ -223,8 +223,8 @@ class Explorer final : public MissionCore {
   bool resumeFaceRun(const Vec2f& start_ne);
   // MIS-18: the run's face found longer on the new map: fly on to the new end.
   void extendFaceRun(const Pose2& pose);
-  // Appends p to flown_path_ with its segment cost (nothing when full or p is the last point).
-  void appendToFlownPath(const Vec2f& p_ne);
+  // Appends p to `path` with its segment cost (nothing when full or p is the last point).
+  void appendToPath(Path& path, const Vec2f& p_ne) const;
   // findValidStart's search radius: an escape leads at most this far [m].
   static constexpr float kEscapeRadiusM = 3.0f;
   // MIS-15: makes flown_path_ start where the vehicle is, through a valid motion. False when no
