@@ -7,26 +7,18 @@
 
 #include "firmware/core/mission/face_run.hpp"
 #include "tests/support/alloc_guard.hpp"
+#include "tests/unit/mission/block.hpp"
 
 using namespace uvp;
+using uvp::test::Block;
 
 namespace {
 
 Grid g_grid;      // static storage, as on the vehicle
 RiskMap g_risk;
 
-struct Rect {
-  float n0, n1, e0, e1;
-  // Distance from p to the rectangle (0 inside).
-  float distance(const Vec2f& p) const {
-    const float dn = std::max({n0 - p.x(), 0.0f, p.x() - n1});
-    const float de = std::max({e0 - p.y(), 0.0f, p.y() - e1});
-    return std::hypot(dn, de);
-  }
-};
-
-// A 60 m x 60 m box at 0.5 m, every cell empty but those inside the rectangles (occupied).
-void makeMap(std::initializer_list<Rect> rects) {
+// A 60 m x 60 m box at 0.5 m, every cell empty but those inside the blocks (occupied).
+void makeMap(std::initializer_list<Block> rects) {
   GridGeometry g;
   REQUIRE(GridGeometry::make(Vec2f(-30.0f, -30.0f), Vec2f(60.0f, 60.0f), 0.5f, g) == GridConfigError::ok);
   REQUIRE(g_grid.configure(g) == GridConfigError::ok);
@@ -34,7 +26,7 @@ void makeMap(std::initializer_list<Rect> rects) {
     const CellCoord c = g.coordOf(i);
     const Vec2f p = g.centreOf(c);
     bool inside = false;
-    for (const Rect& r : rects) inside = inside || r.distance(p) == 0.0f;
+    for (const Block& r : rects) inside = inside || r.distance(p) == 0.0f;
     g_grid.setLabel(c, inside ? CellLabel::occupied : CellLabel::empty);
   }
   RiskParams rp;
@@ -63,7 +55,7 @@ TEST_CASE("MIS-18 a face run flies the whole face straight, square, with pivots 
           "[face_run]") {
   // A 12 m x 4 m block; the viewpoint looks at the south face 2 m from its east end. The face
   // runs from east -6 to +6; flying it with the camera (right) on it means heading west.
-  const Rect block{0.0f, 4.0f, -6.0f, 6.0f};
+  const Block block{0.0f, 4.0f, -6.0f, 6.0f};
   makeMap({block});
   const Viewpoint vp = cameraViewpoint(Vec2f(0.0f, 4.0f), 180.0f);
   FaceRunParams params;
@@ -100,7 +92,7 @@ TEST_CASE("MIS-18 a face run flies the whole face straight, square, with pivots 
 TEST_CASE("MIS-18 a viewpoint at a corner, normal between two faces, runs along one face, not the diagonal",
           "[face_run]") {
   // Near the south-east corner of a 12 m x 4 m block, the normal estimate points south-east.
-  const Rect block{0.0f, 4.0f, -6.0f, 6.0f};
+  const Block block{0.0f, 4.0f, -6.0f, 6.0f};
   makeMap({block});
   const float normal_deg = GENERATE(140.0f, 150.0f, 160.0f);
   const Viewpoint vp = cameraViewpoint(Vec2f(0.0f, 5.5f), normal_deg);
@@ -116,8 +108,8 @@ TEST_CASE("MIS-18 near another structure the line is cut and the turn is not cal
           "[face_run]") {
   // A wall across the west end of the south face's stand-off line, 2 m beyond the face's end:
   // a reflex corner. The line must stop 1.5 m short of it, and there is no pivot at that end.
-  const Rect block{0.0f, 4.0f, -6.0f, 6.0f};
-  const Rect wall{-10.0f, 4.0f, -9.0f, -8.0f};
+  const Block block{0.0f, 4.0f, -6.0f, 6.0f};
+  const Block wall{-10.0f, 4.0f, -9.0f, -8.0f};
   makeMap({block, wall});
   const Viewpoint vp = cameraViewpoint(Vec2f(0.0f, 2.0f), 180.0f);
   FaceRunParams params;
@@ -133,7 +125,7 @@ TEST_CASE("MIS-18 near another structure the line is cut and the turn is not cal
 }
 
 TEST_CASE("MIS-18 bad inputs get a defined answer; planning a run allocates nothing", "[face_run]") {
-  const Rect block{0.0f, 4.0f, -6.0f, 6.0f};
+  const Block block{0.0f, 4.0f, -6.0f, 6.0f};
   makeMap({block});
   FaceRun run;
   // No wall through the target: open water.
@@ -144,7 +136,7 @@ TEST_CASE("MIS-18 bad inputs get a defined answer; planning a run allocates noth
   bad.heading_rad = std::nanf("");
   CHECK(planFaceRun(g_grid, g_risk, bad, FaceRunParams{}, run) == FaceRunStatus::bad_input);
   // A stand-off line inside another structure.
-  makeMap({block, Rect{-4.0f, -1.0f, -10.0f, 10.0f}});
+  makeMap({block, Block{-4.0f, -1.0f, -10.0f, 10.0f}});
   const Viewpoint blocked = cameraViewpoint(Vec2f(0.0f, 0.0f), 180.0f);
   CHECK(planFaceRun(g_grid, g_risk, blocked, FaceRunParams{}, run) == FaceRunStatus::line_blocked);
   // Parameters: each refusal names the problem.
