@@ -15,7 +15,9 @@
 // - a pivot at each end on the corner's exterior bisector (the corner assumed square),
 //   `pivot_distance_m` from the face's end, where the vehicle turns with both faces of a square
 //   corner out of camera range. A pivot is used only where the map allows it (valid, inside the
-//   box, `pivot_clearance_m` from every obstacle); otherwise the run starts or ends on the line.
+//   box, `pivot_clearance_m` from every obstacle). Where the bisector point does not (a
+//   neighbouring structure across a gap), the first such point on the line's own extension, up
+//   to the same distance, is the pivot; otherwise the run starts or ends on the line.
 // The stand-off line is cut where it comes closer than `line_clearance_m` to any obstacle (a
 // reflex corner, a neighbouring structure) and must be a valid motion as a whole.
 //

@@ -124,6 +124,31 @@ TEST_CASE("MIS-18 near another structure the line is cut and the turn is not cal
   CHECK(run.wide_entry);
 }
 
+TEST_CASE("MIS-18 in a 5 m gap between two blocks the turn moves out along the line, clear of both",
+          "[face_run]") {
+  // Two 12 m x 14.5 m blocks 5 m apart, as in blocks4. The run along block A's face in the gap
+  // heads south; at the gap's mouth the bisector point lies 4.2 m from block B's corner, within
+  // camera range, so the turn is made further on along the line instead, out of range of both.
+  const Block a{0.0f, 12.0f, 0.0f, 14.5f};
+  const Block b{0.0f, 12.0f, 19.5f, 34.0f};
+  makeMap({a, b});
+  const Viewpoint vp = cameraViewpoint(Vec2f(6.0f, 14.5f), 90.0f);
+  FaceRunParams params;
+  FaceRun run;
+  REQUIRE(planFaceRun(g_grid, g_risk, vp, params, run) == FaceRunStatus::ok);
+  INFO("end " << run.line_end_ne.transpose() << " exit " << run.exit_ne.transpose());
+  CHECK(headingErrorDeg(run.heading_rad, 180.0f) < 1.0f);
+  REQUIRE(run.wide_exit);
+  // On the line's extension beyond the face's south end, not on the bisector toward block B.
+  CHECK(std::fabs(run.exit_ne.y() - run.line_end_ne.y()) < 0.1f);
+  CHECK(run.exit_ne.x() < run.line_end_ne.x());
+  // Clear of both blocks by the camera range, to within the map's cell.
+  CHECK(a.distance(run.exit_ne) >= params.pivot_clearance_m - 0.5f);
+  CHECK(b.distance(run.exit_ne) >= params.pivot_clearance_m - 0.5f);
+  // No further out than the pivot distance.
+  CHECK((run.exit_ne - run.line_end_ne).norm() <= params.pivot_distance_m + 1e-3f);
+}
+
 TEST_CASE("MIS-18 bad inputs get a defined answer; planning a run allocates nothing", "[face_run]") {
   const Block block{0.0f, 4.0f, -6.0f, 6.0f};
   makeMap({block});
