@@ -197,6 +197,7 @@ std::string FirmwareAutonomy::diagnosticsJson() const {
                    {"face_runs", e.face_runs}, {"face_runs_refused", e.face_runs_refused},
                    {"face_run_resumes", e.face_run_resumes},
                    {"face_run_extensions", e.face_run_extensions},
+                   {"pivot_transits", e.pivot_transits},
                    {"phase", static_cast<int>(impl_->explorer.phase())},
                    {"last_planner_error", describe(impl_->explorer.lastPlannerError())},
                    {"viewpoints_left", impl_->explorer.viewpoints().size()}};

@@ -127,6 +127,8 @@ ExplorerError Explorer::configure(const MissionSpec& spec, GridConfigError& grid
   run_active_ = false;
   recent_run_count_ = 0;
   next_recent_run_ = 0;
+  pivot_count_ = 0;
+  next_pivot_ = 0;
   search_done_ = false;
   search_visited_.fill(0);
   have_last_step_ = false;
@@ -463,6 +465,8 @@ void Explorer::startPlanning(TimeUs now_us, const Pose2& pose) {
         ++counters_.face_run_resumes;
         return;
       }
+      rememberPivots(run);
+      if (run.wide_entry && flyPivotTransit(start)) return;
       goal = run.entry_ne;
     } else {
       ++counters_.face_runs_refused;
@@ -556,6 +560,82 @@ void Explorer::extendFaceRun(const Pose2& pose) {
   } else {
     face_run_ = flown;  // not on the line yet (or its rest is blocked): the path stays as it is
   }
+}
+
+void Explorer::rememberPivots(const FaceRun& run) {
+  const Vec2f pivots[2] = {run.entry_ne, run.exit_ne};
+  const bool wide[2] = {run.wide_entry, run.wide_exit};
+  for (int k = 0; k < 2; ++k) {
+    if (!wide[k]) continue;
+    bool known = false;
+    for (std::size_t i = 0; i < pivot_count_; ++i) {  // bound: kKnownPivots
+      known = known || (pivots_[i] - pivots[k]).norm() < kSamePivotM;
+    }
+    if (known) continue;
+    pivots_[next_pivot_] = pivots[k];  // the oldest goes
+    next_pivot_ = (next_pivot_ + 1) % kKnownPivots;
+    pivot_count_ = std::min(pivot_count_ + 1, kKnownPivots);
+  }
+}
+
+bool Explorer::flyPivotTransit(const Vec2f& start_ne) {
+  // From a pivot, to the run's entry pivot through known pivots: the legs between the pivots
+  // round a structure run parallel to its faces, out of camera range at the turns, where an RRT*
+  // path hugs the structure and turns within range of it. Dijkstra over at most kKnownPivots + 2
+  // nodes; an edge is a valid straight motion. Node 0 = start, 1 = the entry, 2.. = pivots.
+  bool at_pivot = false;
+  for (std::size_t i = 0; i < pivot_count_; ++i) {  // bound: kKnownPivots
+    at_pivot = at_pivot || (pivots_[i] - start_ne).norm() < kSamePivotM;
+  }
+  if (!at_pivot) return false;
+  constexpr std::size_t kNodes = kKnownPivots + 2;
+  std::array<Vec2f, kNodes> node{};
+  node[0] = start_ne;
+  node[1] = face_run_.entry_ne;
+  std::size_t n = 2;
+  for (std::size_t i = 0; i < pivot_count_; ++i) {  // bound: kKnownPivots
+    if ((pivots_[i] - start_ne).norm() < kSamePivotM || (pivots_[i] - node[1]).norm() < kSamePivotM) continue;
+    node[n++] = pivots_[i];
+  }
+  std::array<float, kNodes> dist{};
+  std::array<std::size_t, kNodes> prev{};
+  std::array<bool, kNodes> done{};
+  dist.fill(INFINITY);
+  dist[0] = 0.0f;
+  for (std::size_t round = 0; round < n; ++round) {  // bound: n <= kNodes rounds
+    std::size_t u = n;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!done[i] && std::isfinite(dist[i]) && (u == n || dist[i] < dist[u])) u = i;
+    }
+    if (u == n || u == 1) break;
+    done[u] = true;
+    for (std::size_t v = 0; v < n; ++v) {
+      if (done[v]) continue;
+      const float d = dist[u] + (node[v] - node[u]).norm();
+      if (d < dist[v] && risk_.motionValid(node[u], node[v])) {
+        dist[v] = d;
+        prev[v] = u;
+      }
+    }
+  }
+  if (!std::isfinite(dist[1])) return false;
+  // Back from the entry to the start, then forward into the path.
+  std::array<std::size_t, kNodes> chain{};
+  std::size_t len = 0;
+  for (std::size_t v = 1; v != 0 && len < kNodes; v = prev[v]) chain[len++] = v;
+  Path path;
+  (void)path.points_ne.push_back(start_ne);  // empty path: room for the first points
+  for (std::size_t k = len; k-- > 0;) appendToPath(path, node[chain[k]]);
+  appendToPath(path, face_run_.line_start_ne);
+  appendToPath(path, face_run_.line_end_ne);
+  appendToPath(path, face_run_.exit_ne);
+  if (los_.follow(path, NAN) != LosError::ok) return false;
+  flown_path_ = path;
+  replanning_ = false;
+  motion_ = Motion::following;
+  ++counters_.paths_flown;
+  ++counters_.pivot_transits;
+  return true;
 }
 
 void Explorer::appendToPath(Path& path, const Vec2f& p_ne) const {

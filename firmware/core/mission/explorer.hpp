@@ -178,6 +178,7 @@ struct ExplorerCounters {
   std::uint64_t face_runs_refused = 0;    // camera targets with no run: flown to on their own
   std::uint64_t face_run_resumes = 0;     // a re-plan on the run's line: the rest flown straight
   std::uint64_t face_run_extensions = 0;  // the face found longer while flown: run on to its end
+  std::uint64_t pivot_transits = 0;       // runs entered through known pivots, not an RRT* path
 };
 
 // The real MissionCore. About 3.5 MB of state: place it in static storage.
@@ -223,6 +224,9 @@ class Explorer final : public MissionCore {
   bool resumeFaceRun(const Vec2f& start_ne);
   // MIS-18: the run's face found longer on the new map: fly on to the new end.
   void extendFaceRun(const Pose2& pose);
+  void rememberPivots(const FaceRun& run);
+  // From a known pivot to the run's entry through known pivots, when they connect: flown at once.
+  bool flyPivotTransit(const Vec2f& start_ne);
   // Appends p to `path` with its segment cost (nothing when full or p is the last point).
   void appendToPath(Path& path, const Vec2f& p_ne) const;
   // findValidStart's search radius: an escape leads at most this far [m].
@@ -280,6 +284,12 @@ class Explorer final : public MissionCore {
   std::array<Vec2f, kRecentRunTargets> recent_run_targets_{};
   std::size_t recent_run_count_ = 0;
   std::size_t next_recent_run_ = 0;  // the oldest entry, replaced next when all are in use
+  // Wide pivots of the runs planned so far (the newest kKnownPivots), for pivot transits.
+  static constexpr std::size_t kKnownPivots = 16;
+  static constexpr float kSamePivotM = 1.0f;
+  std::array<Vec2f, kKnownPivots> pivots_{};
+  std::size_t pivot_count_ = 0;
+  std::size_t next_pivot_ = 0;
   bool search_done_ = false;
   std::array<std::uint64_t, kSearchTilesPerSide * kSearchTilesPerSide / 64> search_visited_{};  // bit i: tile i done
   std::uint64_t plan_iterations_ = 0;

@@ -356,15 +356,19 @@ TEST_CASE("MIS-18 block scene: camera targets are flown as straight runs along t
     if (run->wide_exit) CHECK(scene.block.distance(run->exit_ne) >= 5.0f);
     const auto& pts = g_explorer.flownPath().points_ne;
     REQUIRE(pts.size() >= 2);
+    // Planned by RRT* or through known pivots (MIS-18): every leg a valid motion on the map.
+    for (std::size_t i = 0; i + 1 < pts.size(); ++i) CHECK(g_explorer.riskMap().motionValid(pts[i], pts[i + 1]));
     INFO("path of " << pts.size() << ": ... " << pts[pts.size() - 2].transpose() << " -> " << pts.back().transpose()
                     << "; entry " << run->entry_ne.transpose() << " exit " << run->exit_ne.transpose());
     CHECK((pts.back() - run->exit_ne).norm() < 1e-3f);
   }
   const ExplorerCounters& c = g_explorer.counters();
   INFO("runs " << c.face_runs << " refused " << c.face_runs_refused << " resumed " << c.face_run_resumes
-               << " extended " << c.face_run_extensions);
+               << " extended " << c.face_run_extensions << " pivot transits " << c.pivot_transits);
   CHECK(runs_checked >= 2);
   CHECK(c.face_runs >= 2);
+  // From the south face's exit pivot to the north face's entry pivot round the block's end.
+  CHECK(c.pivot_transits >= 1);
 }
 
 TEST_CASE("MIS-15 a path planned while the vehicle moved is flown from where the vehicle is",
