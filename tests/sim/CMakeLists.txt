@@ -73,7 +73,12 @@ if(TARGET uvp-sim)
            COMMAND sh -c "rm -rf '${_out}/face-runs' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/single-block.yaml' --quiet --seed 1 --out '${_out}/face-runs' && '$<TARGET_FILE:check_run>' metrics '${_out}/face-runs/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98 --min-views 0.85")
   add_test(NAME sim_harbor_harsh_no_repeated_run
            COMMAND sh -c "rm -rf '${_out}/harbor-repeat' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/harbor.yaml' --quiet --noise harsh --seed 3 --out '${_out}/harbor-repeat' && '$<TARGET_FILE:check_run>' metrics '${_out}/harbor-repeat/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98")
-  set_tests_properties(sim_face_runs_views sim_harbor_harsh_no_repeated_run PROPERTIES LABELS sim TIMEOUT 300)
+  # Pivot transits: single-block seed 6 reaches views >= 0.90 (1.000 measured; 0.709 with an
+  # RRT* path to every run's entry, which rounded two faces within camera range).
+  add_test(NAME sim_pivot_transit_views
+           COMMAND sh -c "rm -rf '${_out}/pivot-transit' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/single-block.yaml' --quiet --seed 6 --out '${_out}/pivot-transit' && '$<TARGET_FILE:check_run>' metrics '${_out}/pivot-transit/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98 --min-views 0.90")
+  set_tests_properties(sim_face_runs_views sim_harbor_harsh_no_repeated_run sim_pivot_transit_views
+                       PROPERTIES LABELS sim TIMEOUT 300)
 endif()
 
 # Unseen worlds (issue 4): outlines the method was not tuned on. In-process, seed 1 each: the

@@ -367,8 +367,6 @@ TEST_CASE("MIS-18 block scene: camera targets are flown as straight runs along t
                << " extended " << c.face_run_extensions << " pivot transits " << c.pivot_transits);
   CHECK(runs_checked >= 2);
   CHECK(c.face_runs >= 2);
-  // From the south face's exit pivot to the north face's entry pivot round the block's end.
-  CHECK(c.pivot_transits >= 1);
 }
 
 TEST_CASE("MIS-15 a path planned while the vehicle moved is flown from where the vehicle is",
