@@ -526,12 +526,24 @@ bool Explorer::resumeFaceRun(const Vec2f& start_ne) {
   (void)rest.points_ne.push_back(start_ne);  // empty path: room for the first points
   appendToPath(rest, face_run_.line_end_ne);
   appendToPath(rest, face_run_.exit_ne);
-  if (los_.follow(rest, NAN) != LosError::ok) return false;  // the path flown stays as it was
-  flown_path_ = rest;
+  return adoptStraightPath(rest);
+}
+
+bool Explorer::adoptStraightPath(const Path& path) {
+  if (los_.follow(path, NAN) != LosError::ok) return false;  // the path flown stays as it was
+  flown_path_ = path;
   replanning_ = false;
   motion_ = Motion::following;
   ++counters_.paths_flown;
   return true;
+}
+
+bool Explorer::isKnownPivot(const Vec2f& p_ne) const {
+  bool known = false;
+  for (std::size_t i = 0; i < pivot_count_; ++i) {  // bound: kKnownPivots
+    known = known || (pivots_[i] - p_ne).norm() < kSamePivotM;
+  }
+  return known;
 }
 
 void Explorer::extendFaceRun(const Pose2& pose) {
@@ -566,12 +578,7 @@ void Explorer::rememberPivots(const FaceRun& run) {
   const Vec2f pivots[2] = {run.entry_ne, run.exit_ne};
   const bool wide[2] = {run.wide_entry, run.wide_exit};
   for (int k = 0; k < 2; ++k) {
-    if (!wide[k]) continue;
-    bool known = false;
-    for (std::size_t i = 0; i < pivot_count_; ++i) {  // bound: kKnownPivots
-      known = known || (pivots_[i] - pivots[k]).norm() < kSamePivotM;
-    }
-    if (known) continue;
+    if (!wide[k] || isKnownPivot(pivots[k])) continue;
     pivots_[next_pivot_] = pivots[k];  // the oldest goes
     next_pivot_ = (next_pivot_ + 1) % kKnownPivots;
     pivot_count_ = std::min(pivot_count_ + 1, kKnownPivots);
@@ -583,11 +590,7 @@ bool Explorer::flyPivotTransit(const Vec2f& start_ne) {
   // round a structure run parallel to its faces, out of camera range at the turns, where an RRT*
   // path hugs the structure and turns within range of it. Dijkstra over at most kKnownPivots + 2
   // nodes; an edge is a valid straight motion. Node 0 = start, 1 = the entry, 2.. = pivots.
-  bool at_pivot = false;
-  for (std::size_t i = 0; i < pivot_count_; ++i) {  // bound: kKnownPivots
-    at_pivot = at_pivot || (pivots_[i] - start_ne).norm() < kSamePivotM;
-  }
-  if (!at_pivot) return false;
+  if (!isKnownPivot(start_ne)) return false;
   constexpr std::size_t kNodes = kKnownPivots + 2;
   std::array<Vec2f, kNodes> node{};
   node[0] = start_ne;
@@ -629,11 +632,7 @@ bool Explorer::flyPivotTransit(const Vec2f& start_ne) {
   appendToPath(path, face_run_.line_start_ne);
   appendToPath(path, face_run_.line_end_ne);
   appendToPath(path, face_run_.exit_ne);
-  if (los_.follow(path, NAN) != LosError::ok) return false;
-  flown_path_ = path;
-  replanning_ = false;
-  motion_ = Motion::following;
-  ++counters_.paths_flown;
+  if (!adoptStraightPath(path)) return false;
   ++counters_.pivot_transits;
   return true;
 }

@@ -225,6 +225,10 @@ class Explorer final : public MissionCore {
   // MIS-18: the run's face found longer on the new map: fly on to the new end.
   void extendFaceRun(const Pose2& pose);
   void rememberPivots(const FaceRun& run);
+  bool isKnownPivot(const Vec2f& p_ne) const;  // within kSamePivotM of a remembered pivot
+  // Hands a path built here (not by the planner) to the LOS, final heading free; false, with
+  // the flown path unchanged, when the LOS refuses it.
+  bool adoptStraightPath(const Path& path);
   // From a known pivot to the run's entry through known pivots, when they connect: flown at once.
   bool flyPivotTransit(const Vec2f& start_ne);
   // Appends p to `path` with its segment cost (nothing when full or p is the last point).
