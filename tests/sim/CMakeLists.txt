@@ -67,7 +67,8 @@ endif()
 # Face runs (MIS-18, firmware/core/mission/sdd.md): single-block, seed 1, default noise, views
 # within 5 deg >= 0.85 (0.93 measured; 0.49 flying viewpoint to viewpoint). Harsh harbor, seed 3:
 # a corner viewpoint whose run passed 2.5 m from it was chosen again after every run, for ever
-# (timeout at 3279 s); since a viewpoint is not given a second run, the mission ends by itself.
+# (timeout at 3279 s); since a viewpoint is not flown to again after its run, the mission ends by
+# itself.
 if(TARGET uvp-sim)
   add_test(NAME sim_face_runs_views
            COMMAND sh -c "rm -rf '${_out}/face-runs' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/single-block.yaml' --quiet --seed 1 --out '${_out}/face-runs' && '$<TARGET_FILE:check_run>' metrics '${_out}/face-runs/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98 --min-views 0.85")
@@ -77,8 +78,13 @@ if(TARGET uvp-sim)
   # RRT* path to every run's entry, which rounded two faces within camera range).
   add_test(NAME sim_pivot_transit_views
            COMMAND sh -c "rm -rf '${_out}/pivot-transit' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/single-block.yaml' --quiet --seed 6 --out '${_out}/pivot-transit' && '$<TARGET_FILE:check_run>' metrics '${_out}/pivot-transit/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98 --min-views 0.90")
+  # A viewpoint chosen again after its own run turns tabu without a second flight: single-block
+  # seed 3 drops one and reaches views >= 0.90 (0.971 measured; 0.875 when it was flown to on its
+  # own, an RRT* path round a corner within camera range).
+  add_test(NAME sim_run_repeat_dropped_views
+           COMMAND sh -c "rm -rf '${_out}/run-repeat' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/single-block.yaml' --quiet --seed 3 --out '${_out}/run-repeat' && grep -Eq '\"run_repeats_dropped\": *[1-9]' '${_out}/run-repeat/autonomy.json' && '$<TARGET_FILE:check_run>' metrics '${_out}/run-repeat/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98 --min-views 0.90")
   set_tests_properties(sim_face_runs_views sim_harbor_harsh_no_repeated_run sim_pivot_transit_views
-                       PROPERTIES LABELS sim TIMEOUT 300)
+                       sim_run_repeat_dropped_views PROPERTIES LABELS sim TIMEOUT 300)
 endif()
 
 # Unseen worlds (issue 4): outlines the method was not tuned on. In-process, seed 1 each: the

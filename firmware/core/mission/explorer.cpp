@@ -446,14 +446,26 @@ void Explorer::startPlanning(TimeUs now_us, const Pose2& pose) {
   const bool was_run = run_active_;
   run_active_ = false;
   // A viewpoint chosen again after a run of its own (the run did not resolve it: its line did
-  // not pass the viewpoint, so what was marked visited does not cover it) is flown to on its
-  // own, and then turns tabu where the vehicle stood: no run is repeated forever.
+  // not pass the viewpoint, so what was marked visited does not cover it) gets no second flight:
+  // it turns tabu at once. Its face was flown whole at the stand-off; a flight of its own, an
+  // RRT* path into the structure's corners and gaps, swept the faces on the way (blocks4: 266 of
+  // 509 frames oblique). So no run is repeated forever, and none is chased a second time.
   bool after_own_run = false;
   for (std::size_t i = 0; i < recent_run_count_; ++i) {  // bound: kRecentRunTargets
     after_own_run = after_own_run ||
                     (recent_run_targets_[i] - target_.position_ne).norm() <= kRunRepeatRadiusM;
   }
-  if (camera_target && tuning_.face_runs && !after_own_run) {
+  if (camera_target && tuning_.face_runs && after_own_run) {
+    ++counters_.run_repeats_dropped;
+    nbv_.markReached(target_);
+    has_target_ = false;
+    replanning_ = false;
+    los_.stop();
+    motion_ = Motion::hold;
+    next_view_cycle_us_ = now_us;  // choose again at once
+    return;
+  }
+  if (camera_target && tuning_.face_runs) {
     FaceRun run;
     if (planFaceRun(grid_, risk_, target_, tuning_.face_run, run) == FaceRunStatus::ok) {
       if (!was_run) ++counters_.face_runs;

@@ -176,6 +176,7 @@ struct ExplorerCounters {
   std::uint64_t viewpoints_beyond_water = 0;  // dropped: reachable only through unseen cells (MIS-17)
   std::uint64_t face_runs = 0;            // camera targets flown as a face run (MIS-18)
   std::uint64_t face_runs_refused = 0;    // camera targets with no run: flown to on their own
+  std::uint64_t run_repeats_dropped = 0;  // chosen again after their own run: made tabu, not flown
   std::uint64_t face_run_resumes = 0;     // a re-plan on the run's line: the rest flown straight
   std::uint64_t face_run_extensions = 0;  // the face found longer while flown: run on to its end
   std::uint64_t pivot_transits = 0;       // runs entered through known pivots, not an RRT* path
@@ -282,7 +283,7 @@ class Explorer final : public MissionCore {
   FaceRun face_run_{};
   Vec2f run_closest_ne_{0.0f, 0.0f};  // on the run, where the vehicle came closest to its viewpoint
   // Targets of the last runs flown to their end; a viewpoint within kRunRepeatRadiusM of one
-  // gets no run (MIS-18).
+  // is not flown again: it turns tabu at once (MIS-18).
   static constexpr std::size_t kRecentRunTargets = 8;
   static constexpr float kRunRepeatRadiusM = 1.5f;
   std::array<Vec2f, kRecentRunTargets> recent_run_targets_{};
