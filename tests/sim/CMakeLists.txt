@@ -78,11 +78,11 @@ if(TARGET uvp-sim)
   # RRT* path to every run's entry, which rounded two faces within camera range).
   add_test(NAME sim_pivot_transit_views
            COMMAND sh -c "rm -rf '${_out}/pivot-transit' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/single-block.yaml' --quiet --seed 6 --out '${_out}/pivot-transit' && '$<TARGET_FILE:check_run>' metrics '${_out}/pivot-transit/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98 --min-views 0.90")
-  # A viewpoint chosen again after its own run turns tabu without a second flight: single-block
-  # seed 3 drops one and reaches views >= 0.90 (0.971 measured; 0.875 when it was flown to on its
-  # own, an RRT* path round a corner within camera range).
+  # A viewpoint chosen again inside its own run's line turns tabu without a second flight:
+  # blocks4 seed 6 drops two and reaches views >= 0.90 (0.926 measured; 0.834 when they were
+  # flown to on their own, RRT* paths into the gaps between the blocks).
   add_test(NAME sim_run_repeat_dropped_views
-           COMMAND sh -c "rm -rf '${_out}/run-repeat' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/single-block.yaml' --quiet --seed 3 --out '${_out}/run-repeat' && grep -Eq '\"run_repeats_dropped\": *[1-9]' '${_out}/run-repeat/autonomy.json' && '$<TARGET_FILE:check_run>' metrics '${_out}/run-repeat/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98 --min-views 0.90")
+           COMMAND sh -c "rm -rf '${_out}/run-repeat' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/blocks4.yaml' --quiet --seed 6 --out '${_out}/run-repeat' && grep -Eq '\"run_repeats_dropped\": *[1-9]' '${_out}/run-repeat/autonomy.json' && '$<TARGET_FILE:check_run>' metrics '${_out}/run-repeat/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98 --min-views 0.90")
   set_tests_properties(sim_face_runs_views sim_harbor_harsh_no_repeated_run sim_pivot_transit_views
                        sim_run_repeat_dropped_views PROPERTIES LABELS sim TIMEOUT 300)
 endif()

@@ -445,17 +445,22 @@ void Explorer::startPlanning(TimeUs now_us, const Pose2& pose) {
   // Camera viewpoint: the run along its face (MIS-18), planned afresh on the current map.
   const bool was_run = run_active_;
   run_active_ = false;
-  // A viewpoint chosen again after a run of its own (the run did not resolve it: its line did
-  // not pass the viewpoint, so what was marked visited does not cover it) gets no second flight:
-  // it turns tabu at once. Its face was flown whole at the stand-off; a flight of its own, an
-  // RRT* path into the structure's corners and gaps, swept the faces on the way (blocks4: 266 of
-  // 509 frames oblique). So no run is repeated forever, and none is chased a second time.
+  // A viewpoint chosen again after a run of its own (the run did not resolve it: what was marked
+  // visited does not cover it) gets no second run, so no run is repeated forever. When it lies
+  // along the run's line, at least the lead (2.5 m) in from either end, the camera passed it
+  // square and it turns tabu at once: a flight of its own, an RRT* path into the structure's
+  // corners and gaps, swept the faces on the way (blocks4: 266 of 509 frames oblique). Beyond
+  // that (a face's end corner, which the camera's footprint at the line's end does not reach) it
+  // is flown to on its own, and turns tabu where the vehicle stood: harbor seed 42 left 2 m of
+  // the reflex corner unseen (coverage 0.976) when those were dropped too.
   bool after_own_run = false;
+  bool inside_own_run = false;
   for (std::size_t i = 0; i < recent_run_count_; ++i) {  // bound: kRecentRunTargets
-    after_own_run = after_own_run ||
-                    (recent_run_targets_[i] - target_.position_ne).norm() <= kRunRepeatRadiusM;
+    if ((recent_run_targets_[i] - target_.position_ne).norm() > kRunRepeatRadiusM) continue;
+    after_own_run = true;
+    inside_own_run = inside_own_run || withinRunLine(i, target_.position_ne);
   }
-  if (camera_target && tuning_.face_runs && after_own_run) {
+  if (camera_target && tuning_.face_runs && inside_own_run) {
     ++counters_.run_repeats_dropped;
     nbv_.markReached(target_);
     has_target_ = false;
@@ -465,7 +470,7 @@ void Explorer::startPlanning(TimeUs now_us, const Pose2& pose) {
     next_view_cycle_us_ = now_us;  // choose again at once
     return;
   }
-  if (camera_target && tuning_.face_runs) {
+  if (camera_target && tuning_.face_runs && !after_own_run) {
     FaceRun run;
     if (planFaceRun(grid_, risk_, target_, tuning_.face_run, run) == FaceRunStatus::ok) {
       if (!was_run) ++counters_.face_runs;
@@ -539,6 +544,16 @@ bool Explorer::resumeFaceRun(const Vec2f& start_ne) {
   appendToPath(rest, face_run_.line_end_ne);
   appendToPath(rest, face_run_.exit_ne);
   return adoptStraightPath(rest);
+}
+
+bool Explorer::withinRunLine(std::size_t run, const Vec2f& p_ne) const {
+  const Vec2f& a = recent_run_lines_[run][0];
+  const Vec2f& b = recent_run_lines_[run][1];
+  const float length_m = (b - a).norm();
+  if (!(length_m > 0.0f)) return false;
+  const float tau = (p_ne - a).dot(b - a) / length_m;
+  const float margin_m = tuning_.face_run.lead_m;
+  return tau >= margin_m && tau <= length_m - margin_m;
 }
 
 bool Explorer::adoptStraightPath(const Path& path) {
@@ -808,6 +823,7 @@ void Explorer::updateMotion(TimeUs now_us, const Pose2& pose, std::uint32_t plan
           planned_target_.position_ne = run_closest_ne_;
           planned_target_.heading_rad = face_run_.heading_rad;
           recent_run_targets_[next_recent_run_] = target_.position_ne;  // the oldest goes
+          recent_run_lines_[next_recent_run_] = {face_run_.line_start_ne, face_run_.line_end_ne};
           next_recent_run_ = (next_recent_run_ + 1) % kRecentRunTargets;
           recent_run_count_ = std::min(recent_run_count_ + 1, kRecentRunTargets);
         }

@@ -176,7 +176,7 @@ struct ExplorerCounters {
   std::uint64_t viewpoints_beyond_water = 0;  // dropped: reachable only through unseen cells (MIS-17)
   std::uint64_t face_runs = 0;            // camera targets flown as a face run (MIS-18)
   std::uint64_t face_runs_refused = 0;    // camera targets with no run: flown to on their own
-  std::uint64_t run_repeats_dropped = 0;  // chosen again after their own run: made tabu, not flown
+  std::uint64_t run_repeats_dropped = 0;  // chosen again inside their own run's line: made tabu, not flown
   std::uint64_t face_run_resumes = 0;     // a re-plan on the run's line: the rest flown straight
   std::uint64_t face_run_extensions = 0;  // the face found longer while flown: run on to its end
   std::uint64_t pivot_transits = 0;       // runs entered through known pivots, not an RRT* path
@@ -230,6 +230,8 @@ class Explorer final : public MissionCore {
   // Hands a path built here (not by the planner) to the LOS, final heading free; false, with
   // the flown path unchanged, when the LOS refuses it.
   bool adoptStraightPath(const Path& path);
+  // p projects onto recent run `run`'s line at least the lead in from both ends. O(1).
+  bool withinRunLine(std::size_t run, const Vec2f& p_ne) const;
   // From a known pivot to the run's entry through known pivots, when they connect: flown at once.
   bool flyPivotTransit(const Vec2f& start_ne);
   // Appends p to `path` with its segment cost (nothing when full or p is the last point).
@@ -283,10 +285,11 @@ class Explorer final : public MissionCore {
   FaceRun face_run_{};
   Vec2f run_closest_ne_{0.0f, 0.0f};  // on the run, where the vehicle came closest to its viewpoint
   // Targets of the last runs flown to their end; a viewpoint within kRunRepeatRadiusM of one
-  // is not flown again: it turns tabu at once (MIS-18).
+  // gets no second run; inside the run's line it turns tabu at once (MIS-18).
   static constexpr std::size_t kRecentRunTargets = 8;
   static constexpr float kRunRepeatRadiusM = 1.5f;
   std::array<Vec2f, kRecentRunTargets> recent_run_targets_{};
+  std::array<std::array<Vec2f, 2>, kRecentRunTargets> recent_run_lines_{};  // their lines, start and end
   std::size_t recent_run_count_ = 0;
   std::size_t next_recent_run_ = 0;  // the oldest entry, replaced next when all are in use
   // Wide pivots of the runs planned so far (the newest kKnownPivots), for pivot transits.
