@@ -199,7 +199,6 @@ std::string FirmwareAutonomy::diagnosticsJson() const {
                    {"face_run_resumes", e.face_run_resumes},
                    {"face_run_extensions", e.face_run_extensions},
                    {"pivot_transits", e.pivot_transits},
-                   {"line_start_pivots", e.line_start_pivots},
                    {"phase", static_cast<int>(impl_->explorer.phase())},
                    {"last_planner_error", describe(impl_->explorer.lastPlannerError())},
                    {"viewpoints_left", impl_->explorer.viewpoints().size()}};

@@ -134,9 +134,6 @@ struct ExplorerTuning {
   // camera and the LOS lookahead; the other fields are used as given.
   bool face_runs = true;
   FaceRunParams face_run{};
-  // MIS-19: the vehicle turns in place onto a run's line at its start when the line was cut
-  // there (an obstacle ahead) and the path turns onto it by more than this; pi: never.
-  float run_pivot_turn_rad = degToRad(30.0f);
   // Search (MIS-04): the box is tiled (tiles of search_spacing_m, at most 16 a side); a tile's
   // centre is visited only while at least search_min_unseen_fraction of the cells within
   // search_radius_m of it are still unseen (half the sonar's default range: from the centre the
@@ -183,7 +180,6 @@ struct ExplorerCounters {
   std::uint64_t face_run_resumes = 0;     // a re-plan on the run's line: the rest flown straight
   std::uint64_t face_run_extensions = 0;  // the face found longer while flown: run on to its end
   std::uint64_t pivot_transits = 0;       // runs entered through known pivots, not an RRT* path
-  std::uint64_t line_start_pivots = 0;    // paths flown with a turn in place onto a cut run line (MIS-19)
 };
 
 // The real MissionCore. About 3.5 MB of state: place it in static storage.
@@ -234,9 +230,6 @@ class Explorer final : public MissionCore {
   // Hands a path built here (not by the planner) to the LOS, final heading free; false, with
   // the flown path unchanged, when the LOS refuses it.
   bool adoptStraightPath(const Path& path);
-  // The LOS pivots of a path about to be flown (MIS-19): a run's line start, when the line was
-  // cut there and the path turns onto it by more than run_pivot_turn_rad. O(path points).
-  void markPivots(const Path& path, LosController::PivotMask& pivots) const;
   // p projects onto recent run `run`'s line at least the lead in from both ends. O(1).
   bool withinRunLine(std::size_t run, const Vec2f& p_ne) const;
   // From a known pivot to the run's entry through known pivots, when they connect: flown at once.

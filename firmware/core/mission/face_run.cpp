@@ -237,7 +237,6 @@ FaceRunStatus planFaceRun(const Grid& grid, const RiskMap& risk, const Viewpoint
   };
   run.entry_ne = run.line_start_ne;
   run.exit_ne = run.line_end_ne;
-  run.cut_start = tau_start > tau_lo;
   Vec2f pivot;
   if (choosePivot(tau_start > tau_lo, c0, run.line_start_ne, -u_fit, pivot)) {
     run.entry_ne = pivot;

@@ -75,7 +75,6 @@ struct FaceRun {
   Vec2f exit_ne{0.0f, 0.0f};        // leave to here (a pivot, or line_end_ne)
   bool wide_entry = false;          // entry_ne is a pivot out of camera range
   bool wide_exit = false;
-  bool cut_start = false;           // the line begins short of its lead (cut near an obstacle)
   float heading_rad = 0.0f;         // along the line, camera toward the face
   float face_length_m = 0.0f;       // the wall between its two ends, on the fitted line
   std::int32_t wall_samples = 0;    // wall points the line was fitted to

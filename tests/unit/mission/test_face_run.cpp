@@ -87,7 +87,6 @@ TEST_CASE("MIS-18 a face run flies the whole face straight, square, with pivots 
   CHECK(run.exit_ne.y() < -6.0f);
   CHECK(run.entry_ne.x() < -2.5f);
   CHECK(run.exit_ne.x() < -2.5f);
-  CHECK_FALSE(run.cut_start);
 }
 
 TEST_CASE("MIS-18 a viewpoint at a corner, normal between two faces, runs along one face, not the diagonal",
@@ -121,27 +120,8 @@ TEST_CASE("MIS-18 near another structure the line is cut and the turn is not cal
   CHECK(run.line_end_ne.y() > -8.0f);
   CHECK_FALSE(run.wide_exit);
   CHECK(run.exit_ne == run.line_end_ne);
-  // The east end is free: its pivot stays, and the line is not cut there.
+  // The east end is free: its pivot stays.
   CHECK(run.wide_entry);
-  CHECK_FALSE(run.cut_start);
-}
-
-TEST_CASE("MIS-19 a line cut at its start says so, and has no pivot there", "[face_run]") {
-  // The same reflex corner at the east end, where the run (heading west) begins.
-  const Block block{0.0f, 4.0f, -6.0f, 6.0f};
-  const Block wall{-10.0f, 4.0f, 8.0f, 9.0f};
-  makeMap({block, wall});
-  const Viewpoint vp = cameraViewpoint(Vec2f(0.0f, -2.0f), 180.0f);
-  FaceRunParams params;
-  FaceRun run;
-  REQUIRE(planFaceRun(g_grid, g_risk, vp, params, run) == FaceRunStatus::ok);
-  INFO("start " << run.line_start_ne.transpose() << " entry " << run.entry_ne.transpose());
-  CHECK(run.cut_start);
-  CHECK(run.line_start_ne.y() < 8.0f);
-  CHECK(wall.distance(run.line_start_ne) >= params.line_clearance_m - 0.5f);
-  CHECK_FALSE(run.wide_entry);
-  CHECK(run.entry_ne == run.line_start_ne);
-  CHECK(run.wide_exit);  // the west end is free
 }
 
 TEST_CASE("MIS-18 in a 5 m gap between two blocks the turn moves out along the line, clear of both",
