@@ -463,11 +463,7 @@ void Explorer::startPlanning(TimeUs now_us, const Pose2& pose) {
   if (camera_target && tuning_.face_runs && inside_own_run) {
     ++counters_.run_repeats_dropped;
     nbv_.markReached(target_);
-    has_target_ = false;
-    replanning_ = false;
-    los_.stop();
-    motion_ = Motion::hold;
-    next_view_cycle_us_ = now_us;  // choose again at once
+    releaseTarget(now_us);
     return;
   }
   if (camera_target && tuning_.face_runs && !after_own_run) {
@@ -518,6 +514,10 @@ void Explorer::startPlanning(TimeUs now_us, const Pose2& pose) {
 void Explorer::abandonTarget(TimeUs now_us) {
   ++counters_.targets_unreachable;
   if (has_target_ && !target_is_search_) nbv_.markUnreachable();  // a search point: next one
+  releaseTarget(now_us);
+}
+
+void Explorer::releaseTarget(TimeUs now_us) {
   has_target_ = false;
   target_is_search_ = false;
   replanning_ = false;

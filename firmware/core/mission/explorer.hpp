@@ -250,6 +250,8 @@ class Explorer final : public MissionCore {
   float unseenFractionNear(const Vec2f& centre_ne, float radius_m) const;
   std::int32_t searchTilesAlong(float extent_m) const;
   void abandonTarget(TimeUs now_us);
+  // No target: stop, hold, and choose again at the next step (after marking it done or given up).
+  void releaseTarget(TimeUs now_us);
   void updateMotion(TimeUs now_us, const Pose2& pose, std::uint32_t planner_iterations,
                     float dt_s, ExplorerOutput& out);
   bool flownPathStillValid(const Pose2& pose) const;
