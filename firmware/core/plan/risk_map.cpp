@@ -138,7 +138,29 @@ RiskMapError RiskMap::setParams(const RiskParams& p) {
   }
   params_ = p;
   inv_influence_ = 1.0f / p.influence_m;
+  if (ready_) rebuildRiskFloor();
   return RiskMapError::ok;
+}
+
+void RiskMap::rebuildRiskFloor() {
+  const SampleKernel k = sampleKernel();
+  for (std::int32_t i = 0; i < k.rows; ++i) {  // bound: rows * cols <= kMaxGridCells
+    const std::int32_t i1 = std::min(i + 1, k.rows - 1);
+    for (std::int32_t j = 0; j < k.cols; ++j) {
+      const std::int32_t j1 = std::min(j + 1, k.cols - 1);
+      const float d_max = std::max(std::max(dist_m_[static_cast<std::size_t>(i * k.cols + j)],
+                                            dist_m_[static_cast<std::size_t>(i * k.cols + j1)]),
+                                   std::max(dist_m_[static_cast<std::size_t>(i1 * k.cols + j)],
+                                            dist_m_[static_cast<std::size_t>(i1 * k.cols + j1)]));
+      const float d = d_max - k.half_cell_m;
+      const float risk = k.riskFromClearance(d > 0.0f ? d : 0.0f);
+      // Rounded down, and 1e-3 of a step lower still, so that float rounding of the product can
+      // never lift the stored floor above the risk.
+      const float q = std::floor(risk * kRiskFloorScale - 1.0e-3f);
+      risk_floor_[static_cast<std::size_t>(i * k.cols + j)] =
+          static_cast<std::uint8_t>(q > 0.0f ? q : 0.0f);
+    }
+  }
 }
 
 RiskMapError RiskMap::refresh(const Grid& grid) {
@@ -182,6 +204,7 @@ RiskMapError RiskMap::refresh(const Grid& grid) {
       }
     }
   }
+  rebuildRiskFloor();
   grid_revision_ = grid.revision();
   have_grid_revision_ = true;
   ready_ = true;
@@ -293,42 +316,69 @@ bool RiskMap::waterReachable(const Vec2f& p_ne) const {
 
 bool RiskMap::reachable(const Vec2f& p_ne) const { return reachedAt(p_ne, reachableKnown(), kReachedAny); }
 
-__attribute__((always_inline)) inline float RiskMap::interpolatedCentreDistM(const Vec2f& p) const {
-  // Multiplications by the stored inverse and floor by truncation: this is the inner loop of
-  // every cost integral. (int)(u + 1) - 1 is floor(u) for u >= -1, and below that both clamp to
-  // row 0; callers pass finite points only (clearanceM checks, segment samples are finite).
-  const float u = (p.x() - geometry_.origin_ne.x()) * inv_res_ - 0.5f;
-  const float w = (p.y() - geometry_.origin_ne.y()) * inv_res_ - 0.5f;
-  const std::int32_t rows = geometry_.cells_north;
-  const std::int32_t cols = geometry_.cells_east;
-  const float u_lim = static_cast<float>(rows), w_lim = static_cast<float>(cols);
-  const std::int32_t i0 = clampI(static_cast<std::int32_t>(clampF(u, -1.0f, u_lim) + 1.0f) - 1, 0, rows - 1);
-  const std::int32_t j0 = clampI(static_cast<std::int32_t>(clampF(w, -1.0f, w_lim) + 1.0f) - 1, 0, cols - 1);
-  const std::int32_t i1 = i0 + 1 < rows ? i0 + 1 : i0;
-  const std::int32_t j1 = j0 + 1 < cols ? j0 + 1 : j0;
-  const float fu = clampF(u - static_cast<float>(i0), 0.0f, 1.0f);
-  const float fw = clampF(w - static_cast<float>(j0), 0.0f, 1.0f);
-  const float d00 = dist_m_[static_cast<std::size_t>(i0 * cols + j0)];
-  const float d01 = dist_m_[static_cast<std::size_t>(i0 * cols + j1)];
-  const float d10 = dist_m_[static_cast<std::size_t>(i1 * cols + j0)];
-  const float d11 = dist_m_[static_cast<std::size_t>(i1 * cols + j1)];
-  const float a = d00 + (d01 - d00) * fw;
-  const float b = d10 + (d11 - d10) * fw;
-  return a + (b - a) * fu;
+__attribute__((always_inline)) inline RiskMap::SampleKernel::Square RiskMap::SampleKernel::square(
+    float north_m, float east_m) const {
+  // The inner loop of every cost integral: multiplications by the stored inverse, floor by
+  // truncation, min/max rather than if/else (no data-dependent branch). Every caller passes a
+  // point of the box (clearanceM tests it; the samples of a segment with both ends in the box
+  // are in it up to float rounding), so u lies in [-1/2 - eps, rows - 1/2 + eps]: (int)(u + 1) - 1
+  // is floor(u), clamped into the rows below; the fraction is then below 1 and is clamped at 0
+  // only for the half cell below the first centre.
+  const float u = (north_m - origin_north_m) * inv_res - 0.5f;
+  const float w = (east_m - origin_east_m) * inv_res - 0.5f;
+  Square sq;
+  sq.i0 = std::min(std::max(static_cast<std::int32_t>(u + 1.0f) - 1, 0), rows - 1);
+  sq.j0 = std::min(std::max(static_cast<std::int32_t>(w + 1.0f) - 1, 0), cols - 1);
+  sq.fu = std::max(u - static_cast<float>(sq.i0), 0.0f);
+  sq.fw = std::max(w - static_cast<float>(sq.j0), 0.0f);
+  return sq;
+}
+
+__attribute__((always_inline)) inline RiskMap::SampleKernel::Squares4 RiskMap::SampleKernel::squares4(
+    V4f north_m, V4f east_m) const {
+  const V4f u = (north_m - origin_north_m) * inv_res - 0.5f;
+  const V4f w = (east_m - origin_east_m) * inv_res - 0.5f;
+  const V4f zero = {0.0f, 0.0f, 0.0f, 0.0f};
+  Squares4 sq;
+  sq.i0 = __builtin_convertvector(u + 1.0f, V4i) - 1;
+  sq.j0 = __builtin_convertvector(w + 1.0f, V4i) - 1;
+  sq.i0 = sq.i0 < 0 ? 0 : sq.i0;
+  sq.i0 = sq.i0 > rows - 1 ? rows - 1 : sq.i0;
+  sq.j0 = sq.j0 < 0 ? 0 : sq.j0;
+  sq.j0 = sq.j0 > cols - 1 ? cols - 1 : sq.j0;
+  const V4f fu = u - __builtin_convertvector(sq.i0, V4f);
+  const V4f fw = w - __builtin_convertvector(sq.j0, V4f);
+  sq.fu = fu < zero ? zero : fu;  // std::max(fu, 0): fu unless fu < 0
+  sq.fw = fw < zero ? zero : fw;
+  return sq;
+}
+
+__attribute__((always_inline)) inline RiskMap::SampleKernel::Points4 RiskMap::SampleKernel::samplePoints4(
+    std::int32_t first, float inv_n, float a_north_m, float a_east_m, float ab_north_m, float ab_east_m) {
+  // (first + 1/2) + lane is exact (sample counts << 2^22), so each lane equals the scalar
+  // computation (j + 1/2) * inv_n of its sample.
+  const V4f lane = {0.0f, 1.0f, 2.0f, 3.0f};
+  const V4f t = ((static_cast<float>(first) + 0.5f) + lane) * inv_n;
+  return Points4{a_north_m + t * ab_north_m, a_east_m + t * ab_east_m};
+}
+
+__attribute__((always_inline)) inline float RiskMap::SampleKernel::centreDistM(const Square& sq) const {
+  const std::int32_t i1 = std::min(sq.i0 + 1, rows - 1);
+  const std::int32_t j1 = std::min(sq.j0 + 1, cols - 1);
+  const float* const row0 = dist_m + static_cast<std::ptrdiff_t>(sq.i0) * cols;
+  const float* const row1 = dist_m + static_cast<std::ptrdiff_t>(i1) * cols;
+  const float a = row0[sq.j0] + (row0[j1] - row0[sq.j0]) * sq.fw;
+  const float b = row1[sq.j0] + (row1[j1] - row1[sq.j0]) * sq.fw;
+  return a + (b - a) * sq.fu;
 }
 
 float RiskMap::clearanceM(const Vec2f& p_ne) const {
   if (!ready_ || !geometry_.contains(p_ne)) return 0.0f;
-  const float d = interpolatedCentreDistM(p_ne) - 0.5f * geometry_.resolution_m;
-  return d > 0.0f ? d : 0.0f;
+  return sampleKernel().clearanceM(p_ne.x(), p_ne.y());
 }
 
 float RiskMap::riskFromClearance(float clearance_m) const {
-  const float gap = clearance_m - params_.vehicle_radius_m;
-  if (gap <= 0.0f) return 1.0f;
-  if (gap >= params_.influence_m) return 0.0f;
-  const float x = 1.0f - gap * inv_influence_;
-  return x * x;
+  return sampleKernel().riskFromClearance(clearance_m);
 }
 
 namespace {
@@ -478,6 +528,9 @@ void RiskMap::beginSegment(SegmentIntegral& s, const Vec2f& a_ne, const Vec2f& b
   s.last_clearance_m = clearance_a_m;
   s.end_clearance_m = clearance_b_m;
   s.inside = ready_ && geometry_.contains(a_ne) && geometry_.contains(b_ne);
+  s.floor_sum = 0;
+  s.floor_i = 0;
+  s.floor_before_i = 0;
   if (!(s.length_m > 0.0f)) {
     s.n = 0;
     s.inv_n = 1.0f;
@@ -497,15 +550,28 @@ bool RiskMap::advanceSegment(SegmentIntegral& s, std::int32_t max_samples) const
   const std::int32_t stop = (s.n - s.i) < max_samples ? s.n : s.i + max_samples;
   if (s.inside) {
     // Both ends in the (convex) box: every sample is, up to float rounding at the edge, which
-    // the interpolation clamps. No per-sample box test.
-    const float half_cell = 0.5f * geometry_.resolution_m;
-    for (; s.i < stop; ++s.i) {
-      const float t = (static_cast<float>(s.i) + 0.5f) * s.inv_n;
-      const Vec2f q = s.a_ne + t * s.ab_ne;
-      const float d = interpolatedCentreDistM(q) - half_cell;
-      const float c = d > 0.0f ? d : 0.0f;
-      s.last_clearance_m = c;
-      s.risk_sum += riskFromClearance(c);
+    // the interpolation clamps. No per-sample box test. The kernel and the running sums are
+    // locals so that they stay in registers (a store to a float member could alias the field).
+    const SampleKernel k = sampleKernel();
+    const float ax = s.a_ne.x(), ay = s.a_ne.y(), abx = s.ab_ne.x(), aby = s.ab_ne.y();
+    const float inv_n = s.inv_n;
+    const std::uint8_t* const floors = risk_floor_.data();
+    float risk_sum = s.risk_sum;
+    float last_clearance = s.last_clearance_m;
+    std::uint32_t floor_before = s.floor_before_i;
+    std::int32_t i = s.i;
+    for (; i < stop; ++i) {  // bound: stop <= n <= kMaxCostSamples
+      const float t = (static_cast<float>(i) + 0.5f) * inv_n;
+      const SampleKernel::Square sq = k.square(ax + t * abx, ay + t * aby);
+      last_clearance = k.clearanceM(sq);
+      risk_sum += k.riskFromClearance(last_clearance);
+      floor_before += floors[sq.i0 * k.cols + sq.j0];
+    }
+    if (stop > s.i) {
+      s.i = stop;
+      s.risk_sum = risk_sum;
+      s.last_clearance_m = last_clearance;
+      s.floor_before_i = floor_before;
     }
     return s.done();
   }
@@ -528,97 +594,73 @@ float RiskMap::segmentValue(const SegmentIntegral& s) const {
   return s.length_m + params_.risk_gain * s.risk_sum * (s.length_m * s.inv_n);
 }
 
-float RiskMap::segmentCoarseLowerBound(const Vec2f& a_ne, const Vec2f& b_ne, float ca, float cb,
-                                       std::int32_t stride, float stop_above) const {
-  SegmentIntegral s;
-  beginSegment(s, a_ne, b_ne, ca, cb);
-  if (s.n <= 0) return 0.0f;
-  if (stride < 2) stride = 2;
-  const float h = s.h_m;
-  const std::int32_t half = stride / 2;
-  float bound_sum = 0.0f;
-  const float risk_free_m = params_.vehicle_radius_m + params_.influence_m;
-  // Samples closer to an end than this may get a nonzero bound from that end's clearance.
-  auto zone = [&](float c_end) -> std::int32_t {
-    if (c_end >= risk_free_m) return 0;
-    const float z = std::ceil((risk_free_m - c_end) / (kSqrt2 * h) + 1.0f);
-    return z > static_cast<float>(s.n) ? s.n : static_cast<std::int32_t>(z);
+float RiskMap::segmentFloorBound(SegmentIntegral& s, float stop_above) const {
+  if (s.n <= 0 || !s.inside) return kBoundShrink * s.length_m;
+  const SampleKernel k = sampleKernel();
+  const std::uint8_t* const floors = risk_floor_.data();
+  const float ax = s.a_ne.x(), ay = s.a_ne.y(), abx = s.ab_ne.x(), aby = s.ab_ne.y();
+  const float inv_n = s.inv_n;
+  // 0.99 and kBoundShrink as for the other bounds: float rounding of the exact sum.
+  const float scale = params_.risk_gain * 0.99f * (s.length_m * s.inv_n) / kRiskFloorScale;
+  auto bound = [&](std::uint32_t floor_sum) {
+    return kBoundShrink * (s.length_m + scale * static_cast<float>(floor_sum));
   };
-  const std::int32_t zone_a = zone(ca);
-  const std::int32_t zone_b = zone(cb);
-  // Blocks of `stride` samples; the sampled one is in the middle of its block.
-  const float scale = params_.risk_gain * 0.99f * (s.length_m * s.inv_n);
-  // bound_sum only grows: once the bound passes stop_above the rest cannot bring it back.
-  const float stop_sum = scale > 0.0f ? (stop_above - s.length_m) / scale
-                                      : std::numeric_limits<float>::infinity();
-  for (std::int32_t block = 0; block * stride < s.n; ++block) {
-    if (bound_sum > stop_sum) break;
-    const std::int32_t first = block * stride;
-    const std::int32_t last = first + stride - 1 < s.n - 1 ? first + stride - 1 : s.n - 1;
-    std::int32_t mid = first + half;
-    if (mid > last) mid = last;
-    const float t = (static_cast<float>(mid) + 0.5f) * s.inv_n;
-    const Vec2f q = s.a_ne + t * s.ab_ne;
-    float cm = kFarM;  // outside the box (rounding only): no information, true risk 1
-    float rm = 1.0f;
-    if (s.inside || geometry_.contains(q)) {
-      const float d = interpolatedCentreDistM(q) - 0.5f * geometry_.resolution_m;
-      cm = d > 0.0f ? d : 0.0f;
-      rm = riskFromClearance(cm);
+  constexpr std::int32_t kChunk = 32;  // samples between early-stop checks
+  std::uint32_t floor_sum = s.floor_sum;
+  std::int32_t i = s.floor_i;
+  // Four samples at a time, then the rest one by one; the sample points and squares are
+  // advanceSegment's (SampleKernel::samplePoints4 and squares4 are square() lane by lane).
+  while (i < s.n && !(bound(floor_sum) > stop_above)) {  // bound: n <= kMaxCostSamples
+    const std::int32_t last = i + kChunk < s.n ? i + kChunk : s.n;
+    for (; i + 4 <= last; i += 4) {
+      const SampleKernel::Points4 p = SampleKernel::samplePoints4(i, inv_n, ax, ay, abx, aby);
+      const SampleKernel::Squares4 sq = k.squares4(p.north_m, p.east_m);
+      const SampleKernel::V4i index = sq.i0 * k.cols + sq.j0;
+      floor_sum += static_cast<std::uint32_t>(floors[index[0]]) + floors[index[1]] +
+                   floors[index[2]] + floors[index[3]];
     }
-    bound_sum += rm;
-    // Risk-free block: the bound from its sample is 0 for all, and the end bounds add nothing
-    // outside the end zones (clearance bound from an end >= radius + influence).
-    const bool away_from_ends = first >= zone_a && last < s.n - zone_b;
-    if (away_from_ends) {
-      // Only the block's own sample bounds its neighbours; the bound is symmetric about it and
-      // reaches 0 once cm + sqrt2 * distance >= radius + influence.
-      const std::int32_t reach = (mid - first) > (last - mid) ? mid - first : last - mid;
-      for (std::int32_t m = 1; m <= reach; ++m) {
-        const float c = cm + kSqrt2 * static_cast<float>(m) * h;
-        if (c >= risk_free_m) break;
-        const float count = static_cast<float>((mid - m >= first ? 1 : 0) + (mid + m <= last ? 1 : 0));
-        bound_sum += count * riskFromClearance(c);
-      }
-      continue;
-    }
-    for (std::int32_t j = first; j <= last; ++j) {
-      if (j == mid) continue;
-      const float dm = static_cast<float>(j > mid ? j - mid : mid - j) * h;
-      const float da = (static_cast<float>(j) + 0.5f) * h;
-      const float db = (static_cast<float>(s.n - j) - 0.5f) * h;
-      float c = cm + kSqrt2 * dm;
-      const float c_from_a = ca + kSqrt2 * da;
-      const float c_from_b = cb + kSqrt2 * db;
-      if (c_from_a < c) c = c_from_a;
-      if (c_from_b < c) c = c_from_b;
-      bound_sum += riskFromClearance(c);
+    for (; i < last; ++i) {
+      const float t = (static_cast<float>(i) + 0.5f) * inv_n;
+      const SampleKernel::Square sq = k.square(ax + t * abx, ay + t * aby);
+      floor_sum += floors[sq.i0 * k.cols + sq.j0];
     }
   }
-  return kBoundShrink * (s.length_m + params_.risk_gain * 0.99f * bound_sum * (s.length_m * s.inv_n));
+  s.floor_sum = floor_sum;
+  s.floor_i = i;
+  return bound(floor_sum);
 }
 
 float RiskMap::segmentPartialLowerBound(const SegmentIntegral& s) const {
   if (s.done()) return segmentValue(s);
   // Remaining samples j = i..n-1 at (j + 1/2) h from a. Their clearance is at most the last known
   // clearance (previous sample, or a) + sqrt2 * distance, and at most clearance(b) + sqrt2 *
-  // distance to b. The first half is bounded from the last known point (distance >= h/2), the
-  // second from b (distance >= h/2); a decreasing bound g gives sum g(d0 + m h) h >= integral.
+  // distance to b. The first half is bounded from the last known point, the second from b. For
+  // samples at distances d0 + m h and a decreasing bound g, sum_m g(d0 + m h) h >= the integral
+  // of g from d0 on, where d0 must be the first sample's own distance: h/2 from a or from b,
+  // but h from the previous sample (integrating from h/2 there overestimated the sum, found by
+  // the PLAN-05 floor test with a steep risk).
   const std::int32_t remaining = s.n - s.i;
   const std::int32_t m1 = (remaining + 1) / 2;
   const std::int32_t m2 = remaining - m1;
   const float h = s.h_m;
   const float r = params_.vehicle_radius_m;
   const float infl = params_.influence_m;
-  const float d0 = 0.5f * h;
+  const float d0_last = s.i == 0 ? 0.5f * h : h;
+  const float d0_end = 0.5f * h;
   const float c1 = s.last_clearance_m;
   const float c2 = s.end_clearance_m;
-  const float i1 = (riskAntiderivative(c1 + kSqrt2 * (d0 + static_cast<float>(m1) * h), r, infl) -
-                    riskAntiderivative(c1 + kSqrt2 * d0, r, infl)) / kSqrt2;
-  const float i2 = m2 > 0 ? (riskAntiderivative(c2 + kSqrt2 * (d0 + static_cast<float>(m2) * h), r, infl) -
-                             riskAntiderivative(c2 + kSqrt2 * d0, r, infl)) / kSqrt2
+  const float i1 = (riskAntiderivative(c1 + kSqrt2 * (d0_last + static_cast<float>(m1) * h), r, infl) -
+                    riskAntiderivative(c1 + kSqrt2 * d0_last, r, infl)) / kSqrt2;
+  const float i2 = m2 > 0 ? (riskAntiderivative(c2 + kSqrt2 * (d0_end + static_cast<float>(m2) * h), r, infl) -
+                             riskAntiderivative(c2 + kSqrt2 * d0_end, r, infl)) / kSqrt2
                           : 0.0f;
-  const float tail = i1 + i2 > 0.0f ? 0.99f * (i1 + i2) : 0.0f;
+  float tail = i1 + i2 > 0.0f ? 0.99f * (i1 + i2) : 0.0f;
+  if (s.floor_complete()) {
+    // The samples not yet integrated have at least their risk floors.
+    const float floor_tail = 0.99f * (s.length_m * s.inv_n) / kRiskFloorScale *
+                             static_cast<float>(s.floor_sum - s.floor_before_i);
+    if (floor_tail > tail) tail = floor_tail;
+  }
   // (length * inv_n) as in segmentValue, so that the prefix term matches it.
   return kBoundShrink * (s.length_m + params_.risk_gain * (s.risk_sum * (s.length_m * s.inv_n) + tail));
 }

@@ -55,7 +55,13 @@ struct SegmentIntegral {
   std::int32_t n = 0;            // samples in all
   std::int32_t i = 0;            // samples done
   bool inside = false;           // both ends inside the box: no per-sample box test
+  // Risk floors (RiskMap::segmentFloorBound, in 1/255): of the samples before floor_i (all n
+  // once floor_complete()), and of the samples before i as advanceSegment goes (inside only).
+  std::uint32_t floor_sum = 0;
+  std::int32_t floor_i = 0;
+  std::uint32_t floor_before_i = 0;
   bool done() const { return i >= n; }
+  bool floor_complete() const { return inside && floor_i >= n; }
 };
 
 class RiskMap {
@@ -117,15 +123,16 @@ class RiskMap {
   float segmentValue(const SegmentIntegral& s) const;
   float segmentPartialLowerBound(const SegmentIntegral& s) const;
 
-  // A tighter lower bound of segmentCost(a, b) at about 1/stride of its work: the risk is
-  // sampled at every stride-th of segmentCost's sample points only; every other sample point is
-  // bounded from the nearest sampled point (or end) with the sqrt(2)-Lipschitz clearance.
-  // O(length / (stride * res)) map reads + O(length / res) arithmetic. stride >= 2.
-  // `stop_above`: the evaluation may stop early and return any bound > stop_above (the bound
-  // grows block by block), since the caller only needs to know that it exceeds it.
-  float segmentCoarseLowerBound(const Vec2f& a_ne, const Vec2f& b_ne, float clearance_a_m,
-                                float clearance_b_m, std::int32_t stride,
-                                float stop_above = std::numeric_limits<float>::infinity()) const;
+  // A lower bound of segmentCost from the risk floor of each sample's interpolation square (the
+  // risk at the largest of its four centre distances, which bounds the interpolated clearance
+  // from above), read at segmentCost's own sample points: one byte per sample instead of four
+  // distances and the risk function. On a segment inside the box (the planner's nodes are);
+  // otherwise returns a bound from the length alone. May stop early and return any bound >
+  // stop_above; a later call goes on from there. Once all samples are floored
+  // (s.floor_complete()), segmentPartialLowerBound bounds the samples not yet integrated by
+  // their floors too. O(length / res) in all, no allocation.
+  float segmentFloorBound(SegmentIntegral& s,
+                          float stop_above = std::numeric_limits<float>::infinity()) const;
 
   // Bounds on segmentCost from the clearances at the two ends (for the planner's pruning; no
   // map access, O(1)). clearanceM is sqrt(2)-Lipschitz (bilinear interpolation of a 1-Lipschitz
@@ -179,8 +186,61 @@ class RiskMap {
   float centreDistM(const CellCoord& c) const {
     return dist_m_[static_cast<std::size_t>(geometry_.indexOf(c))];
   }
-  float interpolatedCentreDistM(const Vec2f& p_ne) const;
   float riskFromClearance(float clearance_m) const;
+  // Everything one sample point of a cost integral reads, copied by value: the integrals' inner
+  // loops keep it in registers (the compiler must otherwise assume that a store to a float, a
+  // running sum, may change the members it reads through `this`). The one definition of the
+  // interpolated centre distance, clearance and risk (clearanceM and risk use it too).
+  struct SampleKernel {
+    const float* dist_m;  // dist_m_, row-major north x east
+    float origin_north_m, origin_east_m, inv_res, half_cell_m;
+    std::int32_t rows, cols;
+    float radius_m, influence_m, inv_influence;
+    // The interpolation square of a point: its lower-left centre (i0, j0), clamped into the
+    // grid, and the fractions towards the next row and column.
+    struct Square {
+      std::int32_t i0, j0;
+      float fu, fw;
+    };
+    Square square(float north_m, float east_m) const;
+    // The same for four points at once (GCC vector extensions: SSE2 on x86-64, NEON on
+    // aarch64), lane by lane the same operations, so the same squares and values.
+    typedef float V4f __attribute__((vector_size(16)));
+    typedef std::int32_t V4i __attribute__((vector_size(16)));
+    struct Squares4 {
+      V4i i0, j0;
+      V4f fu, fw;
+    };
+    Squares4 squares4(V4f north_m, V4f east_m) const;
+    // Sample points first .. first + 3 of a segment from a along ab, at (j + 1/2) / n as
+    // SegmentIntegral defines them.
+    struct Points4 {
+      V4f north_m, east_m;
+    };
+    static Points4 samplePoints4(std::int32_t first, float inv_n, float a_north_m, float a_east_m,
+                                 float ab_north_m, float ab_east_m);
+    float centreDistM(const Square& sq) const;
+    float centreDistM(float north_m, float east_m) const { return centreDistM(square(north_m, east_m)); }
+    __attribute__((always_inline)) float clearanceM(const Square& sq) const {
+      const float d = centreDistM(sq) - half_cell_m;
+      return d > 0.0f ? d : 0.0f;
+    }
+    __attribute__((always_inline)) float clearanceM(float north_m, float east_m) const {
+      return clearanceM(square(north_m, east_m));
+    }
+    __attribute__((always_inline)) float riskFromClearance(float clearance_m) const {
+      // Written as selects: the sign of the gap changes along a segment near obstacles.
+      const float gap = clearance_m - radius_m;
+      const float x = 1.0f - gap * inv_influence;
+      const float inner = gap >= influence_m ? 0.0f : x * x;
+      return gap <= 0.0f ? 1.0f : inner;
+    }
+  };
+  SampleKernel sampleKernel() const {
+    return SampleKernel{dist_m_.data(), geometry_.origin_ne.x(), geometry_.origin_ne.y(), inv_res_,
+                        0.5f * geometry_.resolution_m, geometry_.cells_north, geometry_.cells_east,
+                        params_.vehicle_radius_m, params_.influence_m, inv_influence_};
+  }
   bool circleHitsObstacle(const Vec2f& p_ne, float radius_m) const;  // exact scan
   bool capsuleHitsObstacle(const Vec2f& a_ne, const Vec2f& b_ne, float radius_m) const;
 
@@ -194,6 +254,12 @@ class RiskMap {
   std::uint32_t revision_ = 0;
   // Per cell: distance from its centre to the nearest obstacle cell centre [m] (kFarM if none).
   std::array<float, static_cast<std::size_t>(config::kMaxGridCells)> dist_m_{};
+  // Per interpolation square (indexed by its lower-left centre, like dist_m_): the risk at the
+  // largest of its four centre distances, in 1/kRiskFloorScale, rounded down. Every point of the
+  // square has at least this risk. Rebuilt by refresh and setParams.
+  static constexpr float kRiskFloorScale = 255.0f;
+  std::array<std::uint8_t, static_cast<std::size_t>(config::kMaxGridCells)> risk_floor_{};
+  void rebuildRiskFloor();
   // Per cell: 1 if the cell was an obstacle at the last refresh.
   std::array<std::uint8_t, static_cast<std::size_t>(config::kMaxGridCells)> obstacle_{};
   // Per cell: kReachedAny if reached by the last computeReachable (valid while reach_revision_

@@ -362,12 +362,12 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
     heap_key_[i] = cost_[node] + nb_bound_[i];
     heapPush(i);
   }
-  // Tightens neighbour i's key while it stays <= `until`: end-clearance bound -> coarse bound
-  // (long segments) -> the exact integral, evaluated by chunks; the key is the best bound known
-  // (max of the coarse and the partial-integral bound) and exact at the end.
-  const float coarse_min_d2 = kCoarseMinStrides * kCoarseMinStrides *
-                              (static_cast<float>(kCoarseStride) * 0.5f * map.geometry().resolution_m) *
-                              (static_cast<float>(kCoarseStride) * 0.5f * map.geometry().resolution_m);
+  // Tightens neighbour i's key while it stays <= `until`: end-clearance bound -> risk floors
+  // (segments longer than kFloorMinLengthCells cells) -> the exact integral, evaluated by chunks
+  // with the floors bounding its remaining samples; the key is the best bound known and exact
+  // at the end.
+  const float floor_min_d2 = (kFloorMinLengthCells * map.geometry().resolution_m) *
+                             (kFloorMinLengthCells * map.geometry().resolution_m);
   // Works on the edge-cost bound nb_bound_ (`until` is an edge cost too): the costs-to-come of
   // neighbours can drop during rewiring, so keys are rebuilt from the bound when needed.
   auto refine = [&](std::size_t i, float until) {
@@ -379,19 +379,19 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
     }
     if (nb_level_[i] == 1) {
       nb_level_[i] = 2;
-      if (nb_d2_[i] > coarse_min_d2) {
-        const float coarse = map.segmentCoarseLowerBound(pos_[node], x_new, clear_[node],
-                                                         clear_new, kCoarseStride, until);
-        if (coarse > nb_bound_[i]) nb_bound_[i] = coarse;
-        stats_.cost_samples +=
-            static_cast<std::uint64_t>(std::sqrt(nb_d2_[i]) / (0.5f * map.geometry().resolution_m)) /
-                kCoarseStride + 1;
-        if (nb_bound_[i] > until) return;
-      }
+      map.beginSegment(nb_int_[i], pos_[node], x_new, clear_[node], clear_new);
     }
     if (nb_level_[i] == 2) {
+      // Risk floors over the whole segment (long segments only), resumed with the new `until`
+      // if an earlier pass stopped early; once complete they also bound the integral's tail.
+      if (nb_d2_[i] > floor_min_d2 && !nb_int_[i].floor_complete()) {
+        const std::int32_t floored = nb_int_[i].floor_i;
+        const float bound = map.segmentFloorBound(nb_int_[i], until);
+        stats_.floor_samples += static_cast<std::uint64_t>(nb_int_[i].floor_i - floored);
+        if (bound > nb_bound_[i]) nb_bound_[i] = bound;
+        if (nb_bound_[i] > until) return;
+      }
       nb_level_[i] = 3;
-      map.beginSegment(nb_int_[i], pos_[node], x_new, clear_[node], clear_new);
     }
     const float floor_bound = nb_bound_[i];  // bound so far (bounds only ever rise)
     SegmentIntegral& seg = nb_int_[i];

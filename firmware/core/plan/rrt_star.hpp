@@ -75,6 +75,7 @@ struct RrtSlice {
 struct RrtStats {
   std::uint64_t cost_evaluations = 0;  // segment integrals evaluated to the end
   std::uint64_t cost_samples = 0;      // risk samples taken by them (and by abandoned ones)
+  std::uint64_t floor_samples = 0;     // sample points read by the risk-floor bound
   std::uint64_t motion_checks = 0;     // RiskMap::motionValid calls
   std::uint64_t rewire_cost_evaluations = 0;  // of which in the rewiring step
   std::uint64_t rewire_cost_samples = 0;      // samples taken in the rewiring step
@@ -89,8 +90,7 @@ class RrtStar {
   static constexpr std::size_t kMaxNeighbours = 400;
   static constexpr std::int32_t kBucketSide = 32;       // buckets per side of the box
   static constexpr std::size_t kShortcutWindow = 16;    // waypoints looked ahead per shortcut
-  static constexpr std::int32_t kCoarseStride = 16;     // coarse bound: 1 sample in 16
-  static constexpr float kCoarseMinStrides = 1.0f;      // coarse bound only on longer segments
+  static constexpr float kFloorMinLengthCells = 8.0f;   // risk floors only on longer segments
   static constexpr std::int32_t kIntegralChunk = 8;     // exact integral: samples per bound update
 
   // Validates and adopts parameters (bad_params and no change otherwise). Takes effect at the

@@ -272,7 +272,11 @@ TEST_CASE("PLAN-08 refresh and queries do not allocate", "[plan][risk][PLAN-08][
       sink += g_risk.segmentCost(a, b) + g_risk.risk(a) + g_risk.clearanceM(b);
       sink += g_risk.stateValid(a) ? 1.0f : 0.0f;
       sink += g_risk.motionValid(a, b) ? 1.0f : 0.0f;
+      uvp::SegmentIntegral s;
+      g_risk.beginSegment(s, a, b, 0.0f, 0.0f);
+      sink += g_risk.segmentFloorBound(s);
     }
+    REQUIRE(g_risk.setParams(RiskParams{}) == RiskMapError::ok);  // rebuilds the floors
   });
   REQUIRE(sink > 0.0f);
   REQUIRE_FALSE(g_risk.stateValid(Vec2f(55, 80)));
@@ -308,6 +312,84 @@ TEST_CASE("PLAN-05 clearance bounds on the segment cost hold", "[plan][risk][PLA
   }
   REQUIRE(tight > 100);  // the bound does more than cost >= length
   CAPTURE(free_count);
+}
+
+namespace {
+// Integrates a begun segment by chunks of 8, checking after every chunk that the partial bound
+// stays at or below the final value; returns the final value.
+float integrateChecked(const RiskMap& risk, uvp::SegmentIntegral& s, float cost) {
+  for (int guard = 0; guard <= RiskMap::kMaxCostSamples && !s.done(); ++guard) {
+    (void)risk.advanceSegment(s, 8);
+    REQUIRE(risk.segmentPartialLowerBound(s) <= cost * (1.0f + 1e-6f));
+  }
+  return risk.segmentValue(s);
+}
+}  // namespace
+
+TEST_CASE("PLAN-05 risk-floor bounds on the segment cost hold, alone and under a partial integral",
+          "[plan][risk][PLAN-05]") {
+  REQUIRE(makeBox(g_grid, Vec2f(0, 0), Vec2f(40, 40), 0.5f));
+  TestRng rng;
+  rng.s = 4242u;
+  randomObstacles(g_grid, rng, 40);
+  fillRect(g_grid, Vec2f(10, 5), Vec2f(12, 30), CellLabel::occupied);
+  fillRect(g_grid, Vec2f(25, 20), Vec2f(30, 24), CellLabel::viewed);
+  RiskParams p;
+  p.risk_gain = 10.0f;
+  REQUIRE(g_risk.setParams(p) == RiskMapError::ok);
+  REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+  int tighter = 0, stopped = 0;
+  for (int round = 0; round < 2; ++round) {
+    if (round == 1) {
+      // New risk parameters take effect without a refresh: the floors follow them (a smaller
+      // risk everywhere, so floors left from the old parameters would exceed it).
+      p.risk_gain = 40.0f;
+      p.influence_m = 1.0f;
+      p.vehicle_radius_m = 0.0f;
+      REQUIRE(g_risk.setParams(p) == RiskMapError::ok);
+    }
+    for (int i = 0; i < 10000; ++i) {
+      // Every fourth segment runs along the box's edges, where the interpolation clamps.
+      const bool edge = (i % 4) == 0;
+      const Vec2f a = edge ? Vec2f(0.0f, rng.uniform(0.0f, 39.99f))
+                           : Vec2f(rng.uniform(0.0f, 39.99f), rng.uniform(0.0f, 39.99f));
+      const Vec2f b = edge ? Vec2f(rng.uniform(39.9f, 39.999f), rng.uniform(0.0f, 39.99f))
+                           : Vec2f(rng.uniform(0.0f, 39.99f), rng.uniform(0.0f, 39.99f));
+      const float cost = g_risk.segmentCost(a, b);
+      const float ca = g_risk.clearanceM(a), cb = g_risk.clearanceM(b);
+      uvp::SegmentIntegral s;
+      g_risk.beginSegment(s, a, b, ca, cb);
+      const float floor_bound = g_risk.segmentFloorBound(s);
+      REQUIRE(s.floor_complete());
+      REQUIRE(floor_bound <= cost * (1.0f + 1e-6f));
+      if (floor_bound > g_risk.segmentCostLowerBound(ca, cb, (b - a).norm()) * 1.01f) ++tighter;
+      // The integral with the floors bounding its tail: every partial bound below the value,
+      // and the value the same as segmentCost, bit for bit.
+      REQUIRE(integrateChecked(g_risk, s, cost) == cost);
+      // The floor pass (four samples at a time) read the squares the integral read.
+      REQUIRE(s.floor_before_i == s.floor_sum);
+      // Stopped early at a threshold below the floors: a bound above the threshold; resumed,
+      // the same floors as in one pass.
+      uvp::SegmentIntegral r;
+      g_risk.beginSegment(r, a, b, ca, cb);
+      const float threshold = 0.5f * (floor_bound + (b - a).norm());
+      const float early = g_risk.segmentFloorBound(r, threshold);
+      if (!r.floor_complete()) {
+        ++stopped;
+        REQUIRE(early > threshold);
+        REQUIRE(g_risk.segmentFloorBound(r) == floor_bound);
+        REQUIRE(r.floor_sum == s.floor_sum);
+      }
+    }
+  }
+  CAPTURE(tighter, stopped);
+  REQUIRE(tighter > 2000);  // tighter than the end-clearance bound on many segments
+  REQUIRE(stopped > 100);   // the early stop was exercised
+  // A segment with an end outside the box: the length only, and no floors recorded.
+  uvp::SegmentIntegral out;
+  g_risk.beginSegment(out, Vec2f(-1.0f, 5.0f), Vec2f(20.0f, 20.0f), 0.0f, 0.0f);
+  REQUIRE(g_risk.segmentFloorBound(out) <= (Vec2f(20.0f, 20.0f) - Vec2f(-1.0f, 5.0f)).norm());
+  REQUIRE_FALSE(out.floor_complete());
 }
 
 TEST_CASE("PLAN-09 reachability: a sealed region is unreachable, a gap as wide as the vehicle is not",
