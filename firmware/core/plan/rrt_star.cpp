@@ -314,28 +314,26 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
   // Choose the parent: best-first over keys (lower bound cost + length, then exact cost + edge
   // cost); the first element popped with an exact key and a valid motion is the cheapest valid.
   std::size_t heap_size = 0;
-  auto heapPush = [&](std::size_t item) {
+  auto heapPush = [&](std::size_t item, float key) {
     std::size_t c = heap_size++;
-    const float key = heap_key_[item];
     while (c > 0) {
       const std::size_t p = (c - 1) / 2;
-      if (heap_key_[heap_[p]] <= key) break;
+      if (heap_[p].key <= key) break;
       heap_[c] = heap_[p];
       c = p;
     }
-    heap_[c] = static_cast<std::uint16_t>(item);
+    heap_[c] = HeapEntry{key, static_cast<std::uint16_t>(item)};
   };
   auto heapPop = [&]() -> std::size_t {
-    const std::size_t top = heap_[0];
-    const std::uint16_t last = heap_[--heap_size];
-    const float key = heap_key_[last];
+    const std::size_t top = heap_[0].item;
+    const HeapEntry last = heap_[--heap_size];
     std::size_t c = 0;
     for (;;) {
       const std::size_t l = 2 * c + 1;
       if (l >= heap_size) break;
       std::size_t s = l;
-      if (l + 1 < heap_size && heap_key_[heap_[l + 1]] < heap_key_[heap_[l]]) s = l + 1;
-      if (heap_key_[heap_[s]] >= key) break;
+      if (l + 1 < heap_size && heap_[l + 1].key < heap_[l].key) s = l + 1;
+      if (heap_[s].key >= last.key) break;
       heap_[c] = heap_[s];
       c = s;
     }
@@ -359,8 +357,7 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
       nb_exact_[i] = false;
       nb_bound_[i] = len;  // level 0: cost >= length; the clearance bound later
     }
-    heap_key_[i] = cost_[node] + nb_bound_[i];
-    heapPush(i);
+    heapPush(i, cost_[node] + nb_bound_[i]);
   }
   // Tightens neighbour i's key while it stays <= `until`: end-clearance bound -> risk floors
   // (segments longer than kFloorMinLengthCells cells) -> the exact integral, evaluated by chunks
@@ -414,15 +411,14 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
     // Reference mode: every neighbour's edge cost exactly, then the same selection.
     heap_size = 0;
     for (std::size_t i = 0; i < m; ++i) {
+      const std::size_t node = static_cast<std::size_t>(nb_idx_[i]);
       if (!nb_exact_[i]) {
-        const std::size_t node = static_cast<std::size_t>(nb_idx_[i]);
         nb_inc_[i] = cost(map, pos_[node], x_new);
         nb_exact_[i] = true;
         nb_level_[i] = 3;
         nb_bound_[i] = nb_inc_[i];
-        heap_key_[i] = cost_[node] + nb_inc_[i];
       }
-      heapPush(i);
+      heapPush(i, cost_[node] + nb_bound_[i]);
     }
   }
   Index parent = kNone;
@@ -432,9 +428,8 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
     const std::size_t i = heapPop();
     const std::size_t node = static_cast<std::size_t>(nb_idx_[i]);
     if (!nb_exact_[i]) {
-      refine(i, heap_size > 0 ? heap_key_[heap_[0]] - cost_[node] : kInfCost);
-      heap_key_[i] = cost_[node] + nb_bound_[i];
-      heapPush(i);
+      refine(i, heap_size > 0 ? heap_[0].key - cost_[node] : kInfCost);
+      heapPush(i, cost_[node] + nb_bound_[i]);
       continue;
     }
     if (nb_valid_[i] == 0) nb_valid_[i] = valid(map, pos_[node], x_new) ? 1 : -1;

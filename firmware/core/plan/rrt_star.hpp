@@ -213,8 +213,12 @@ class RrtStar {
   std::array<SegmentIntegral, kMaxNeighbours> nb_int_{};  // partial integrals neighbour -> new
   std::array<std::int8_t, kMaxNeighbours> nb_valid_{};  // 0 unknown, 1 valid, -1 invalid
   std::array<float, kMaxNeighbours> nb_bound_{};   // lower bound of the edge cost (exact once nb_exact_)
-  std::array<float, kMaxNeighbours> heap_key_{};
-  std::array<std::uint16_t, kMaxNeighbours> heap_{};
+  // Parent-choice heap: each entry carries its key, so a sift compares without an indirection.
+  struct HeapEntry {
+    float key;
+    std::uint16_t item;  // neighbour slot
+  };
+  std::array<HeapEntry, kMaxNeighbours> heap_{};
   std::array<Index, kCapacity> stack_{};
   std::array<Index, kCapacity> chain_{};
   Path candidate_{};
