@@ -351,10 +351,12 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
     if (map.segmentRiskFree(clear_[node], clear_new, len)) {
       nb_inc_[i] = len;  // == segmentCost bit for bit: all risk samples are 0
       nb_exact_[i] = true;
+      nb_level_[i] = 3;
       ++stats_.cost_pruned;
       nb_bound_[i] = len;
     } else {
       nb_exact_[i] = false;
+      nb_level_[i] = 0;
       nb_bound_[i] = len;  // level 0: cost >= length; the clearance bound later
     }
     heapPush(i, cost_[node] + nb_bound_[i]);
@@ -406,7 +408,6 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
     ++stats_.cost_evaluations;
     nb_bound_[i] = nb_inc_[i];
   };
-  for (std::size_t i = 0; i < m; ++i) nb_level_[i] = nb_exact_[i] ? 3 : 0;
   if (!params_.bound_pruning) {
     // Reference mode: every neighbour's edge cost exactly, then the same selection.
     heap_size = 0;
