@@ -392,7 +392,7 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
       }
       nb_level_[i] = 3;
     }
-    const float floor_bound = nb_bound_[i];  // bound so far (bounds only ever rise)
+    const float bound_so_far = nb_bound_[i];  // bounds only ever rise
     SegmentIntegral& seg = nb_int_[i];
     for (std::int32_t guard = 0; guard <= RiskMap::kMaxCostSamples && !seg.done(); ++guard) {
       const std::int32_t before = seg.i;
@@ -400,7 +400,7 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
       stats_.cost_samples += static_cast<std::uint64_t>(seg.i - before);
       if (seg.done()) break;
       const float partial = map.segmentPartialLowerBound(seg);
-      nb_bound_[i] = partial > floor_bound ? partial : floor_bound;
+      nb_bound_[i] = partial > bound_so_far ? partial : bound_so_far;
       if (nb_bound_[i] > until) return;
     }
     nb_exact_[i] = true;

@@ -10,7 +10,7 @@
 //   The parent is the neighbour of least cost-to-come + segment cost whose motion is valid; a
 //   neighbour is re-parented to the new node when that is strictly cheaper and valid. Both steps
 //   replace exact integrals by lower bounds tightened only when needed (length, end-clearance
-//   bound, coarse bound, exact integral by chunks; RiskMap bound helpers): the same choices as
+//   bound, risk floors, exact integral by chunks; RiskMap bound helpers): the same choices as
 //   evaluating every neighbour (up to exact float ties), with few integrals (sdd.md PLAN-18).
 // - Goal bias: while no node reaches the goal, the goal itself is sampled with probability
 //   goal_bias (OMPL samples a GoalState at most once too).
@@ -207,7 +207,7 @@ class RrtStar {
   std::array<float, kMaxNeighbours> nb_d2_{};
   std::array<float, kMaxNeighbours> nb_inc_{};     // exact edge cost once nb_exact_
   std::array<bool, kMaxNeighbours> nb_exact_{};
-  // 0: key uses cost >= length; 1: end-clearance bound; 2: coarse bound; 3: exact integral
+  // 0: key uses cost >= length; 1: end-clearance bound; 2: risk floors; 3: exact integral
   // (in progress until nb_exact_).
   std::array<std::uint8_t, kMaxNeighbours> nb_level_{};
   std::array<SegmentIntegral, kMaxNeighbours> nb_int_{};  // partial integrals neighbour -> new
