@@ -225,8 +225,11 @@ RunResult runOurs(const uvp::plancheck::Problem& p, const OmplSetup& os, const O
   if (o.verbose) {
     const uvp::RrtStats& st = g_rrt.stats();
     std::cerr << p.name << ": cost evals " << st.cost_evaluations << " (rewire " << st.rewire_cost_evaluations
-              << "), samples " << st.cost_samples << " (rewire " << st.rewire_cost_samples << "), floor samples " << st.floor_samples << ", pruned " << st.cost_pruned << ", motion checks " << st.motion_checks << ", rewires "
-              << st.rewires << ", iterations " << slice.iterations << "\n";
+              << "), samples " << st.cost_samples << " (rewire " << st.rewire_cost_samples
+              << "), floor samples " << st.floor_samples << ", coarse floor samples "
+              << st.coarse_floor_samples << ", pruned " << st.cost_pruned << ", motion checks "
+              << st.motion_checks << ", rewires " << st.rewires << ", iterations "
+              << slice.iterations << "\n";
   }
   r.solved = g_rrt.hasSolution();
   if (r.solved) {

@@ -14,6 +14,7 @@ namespace {
 // sums stay finite and differences of two such values stay exact-ish (no inf - inf = NaN).
 constexpr float kNoObstacleSq = 1.0e12f;
 constexpr float kSqrt2 = 1.41421356f;
+constexpr float kInvSqrt2 = 0.70710678f;
 // motionValid checks a circle this much larger than stateValid, so that every point of a
 // segment it accepts also passes stateValid despite float rounding in the two formulas.
 constexpr float kMotionMarginM = 1.0e-4f;
@@ -159,6 +160,16 @@ void RiskMap::rebuildRiskFloor() {
       const float q = std::floor(risk * kRiskFloorScale - 1.0e-3f);
       risk_floor_[static_cast<std::size_t>(i * k.cols + j)] =
           static_cast<std::uint8_t>(q > 0.0f ? q : 0.0f);
+    }
+  }
+  const std::uint8_t* const f = risk_floor_.data();
+  for (std::int32_t i = 0; i < k.rows; ++i) {  // bound: rows * cols <= kMaxGridCells
+    const std::int32_t i1 = std::min(i + 1, k.rows - 1);
+    for (std::int32_t j = 0; j < k.cols; ++j) {
+      const std::int32_t j1 = std::min(j + 1, k.cols - 1);
+      risk_floor_min2_[static_cast<std::size_t>(i * k.cols + j)] =
+          std::min(std::min(f[i * k.cols + j], f[i * k.cols + j1]),
+                   std::min(f[i1 * k.cols + j], f[i1 * k.cols + j1]));
     }
   }
 }
@@ -354,11 +365,12 @@ __attribute__((always_inline)) inline RiskMap::SampleKernel::Squares4 RiskMap::S
 }
 
 __attribute__((always_inline)) inline RiskMap::SampleKernel::Points4 RiskMap::SampleKernel::samplePoints4(
-    std::int32_t first, float inv_n, float a_north_m, float a_east_m, float ab_north_m, float ab_east_m) {
-  // (first + 1/2) + lane is exact (sample counts << 2^22), so each lane equals the scalar
-  // computation (j + 1/2) * inv_n of its sample.
+    std::int32_t first, std::int32_t stride, float inv_n, float a_north_m, float a_east_m,
+    float ab_north_m, float ab_east_m) {
+  // (first + 1/2) + lane * stride is exact (sample counts << 2^22), so each lane equals the
+  // scalar computation (j + 1/2) * inv_n of its sample.
   const V4f lane = {0.0f, 1.0f, 2.0f, 3.0f};
-  const V4f t = ((static_cast<float>(first) + 0.5f) + lane) * inv_n;
+  const V4f t = ((static_cast<float>(first) + 0.5f) + lane * static_cast<float>(stride)) * inv_n;
   return Points4{a_north_m + t * ab_north_m, a_east_m + t * ab_east_m};
 }
 
@@ -383,11 +395,15 @@ float RiskMap::riskFromClearance(float clearance_m) const {
 
 namespace {
 // Antiderivative of the risk as a function of clearance u: G(b) - G(a) = integral_a^b risk(u) du.
-float riskAntiderivative(float u, float radius_m, float influence_m) {
-  if (u <= radius_m) return u;
-  if (u >= radius_m + influence_m) return radius_m + influence_m / 3.0f;
-  const float x = 1.0f - (u - radius_m) / influence_m;
-  return radius_m + (influence_m / 3.0f) * (1.0f - x * x * x);
+// G(u) = u up to the radius (risk 1), then r + (influence / 3) (1 - x^3) with x = 1 - gap /
+// influence clamped to [0, 1] (constant once the risk is 0). Selects and multiplications only:
+// the bounds call it four times per neighbour, and a division or a mispredicted branch costs
+// more than the rest of it.
+inline float riskAntiderivative(float u, float radius_m, float influence_m, float inv_influence) {
+  float x = 1.0f - (u - radius_m) * inv_influence;
+  x = x < 0.0f ? 0.0f : (x > 1.0f ? 1.0f : x);
+  const float beyond = radius_m + (influence_m * (1.0f / 3.0f)) * (1.0f - x * x * x);
+  return u <= radius_m ? u : beyond;
 }
 }  // namespace
 
@@ -399,20 +415,15 @@ float RiskMap::segmentCostLowerBound(float ca, float cb, float len) const {
   const float s0 = 0.25f * geometry_.resolution_m < half ? 0.25f * geometry_.resolution_m : half;
   const float r = params_.vehicle_radius_m;
   const float infl = params_.influence_m;
+  const float inv_infl = inv_influence_;
   // integral_{s0}^{half} risk(c + sqrt2 s) ds = (G(c + sqrt2 half) - G(c + sqrt2 s0)) / sqrt2.
-  const float ia = (riskAntiderivative(ca + kSqrt2 * half, r, infl) -
-                    riskAntiderivative(ca + kSqrt2 * s0, r, infl)) / kSqrt2;
-  const float ib = (riskAntiderivative(cb + kSqrt2 * half, r, infl) -
-                    riskAntiderivative(cb + kSqrt2 * s0, r, infl)) / kSqrt2;
+  const float ia = (riskAntiderivative(ca + kSqrt2 * half, r, infl, inv_infl) -
+                    riskAntiderivative(ca + kSqrt2 * s0, r, infl, inv_infl)) * kInvSqrt2;
+  const float ib = (riskAntiderivative(cb + kSqrt2 * half, r, infl, inv_infl) -
+                    riskAntiderivative(cb + kSqrt2 * s0, r, infl, inv_infl)) * kInvSqrt2;
   const float risk_part = ia + ib;
   // 0.99: float rounding of the two computations.
   return kBoundShrink * (len + params_.risk_gain * (risk_part > 0.0f ? 0.99f * risk_part : 0.0f));
-}
-
-bool RiskMap::segmentRiskFree(float ca, float cb, float len) const {
-  // Along the segment clearance >= max(ca - sqrt2 s, cb - sqrt2 (len - s)) >= (ca + cb - sqrt2 len) / 2.
-  const float margin = 1.0e-3f;
-  return 0.5f * (ca + cb - kSqrt2 * len) >= params_.vehicle_radius_m + params_.influence_m + margin;
 }
 
 float RiskMap::risk(const Vec2f& p_ne) const {
@@ -531,6 +542,9 @@ void RiskMap::beginSegment(SegmentIntegral& s, const Vec2f& a_ne, const Vec2f& b
   s.floor_sum = 0;
   s.floor_i = 0;
   s.floor_before_i = 0;
+  s.coarse_sum = 0;
+  s.coarse_i = 0;
+  s.coarse_group = 0;
   if (!(s.length_m > 0.0f)) {
     s.n = 0;
     s.inv_n = 1.0f;
@@ -613,7 +627,7 @@ float RiskMap::segmentFloorBound(SegmentIntegral& s, float stop_above) const {
   while (i < s.n && !(bound(floor_sum) > stop_above)) {  // bound: n <= kMaxCostSamples
     const std::int32_t last = i + kChunk < s.n ? i + kChunk : s.n;
     for (; i + 4 <= last; i += 4) {
-      const SampleKernel::Points4 p = SampleKernel::samplePoints4(i, inv_n, ax, ay, abx, aby);
+      const SampleKernel::Points4 p = SampleKernel::samplePoints4(i, 1, inv_n, ax, ay, abx, aby);
       const SampleKernel::Squares4 sq = k.squares4(p.north_m, p.east_m);
       const SampleKernel::V4i index = sq.i0 * k.cols + sq.j0;
       floor_sum += static_cast<std::uint32_t>(floors[index[0]]) + floors[index[1]] +
@@ -628,6 +642,60 @@ float RiskMap::segmentFloorBound(SegmentIntegral& s, float stop_above) const {
   s.floor_sum = floor_sum;
   s.floor_i = i;
   return bound(floor_sum);
+}
+
+float RiskMap::segmentCoarseFloorBound(SegmentIntegral& s, float stop_above) const {
+  if (s.n <= 0 || !s.inside) return kBoundShrink * s.length_m;
+  if (s.coarse_group == 0) {
+    // The span of a group, (group - 1) h, must stay below one cell with a margin for the float
+    // rounding of the sample points (about 1e-5 cell).
+    const float h_cells = s.h_m * inv_res_;
+    s.coarse_group = 2.0f * h_cells <= 0.999f ? 3 : (h_cells <= 0.999f ? 2 : 1);
+  }
+  const std::int32_t g = s.coarse_group;
+  const SampleKernel k = sampleKernel();
+  const std::uint8_t* const mins = risk_floor_min2_.data();
+  const float ax = s.a_ne.x(), ay = s.a_ne.y(), abx = s.ab_ne.x(), aby = s.ab_ne.y();
+  const float inv_n = s.inv_n;
+  // The block is anchored one square back on an axis the segment runs down.
+  const std::int32_t back_i = abx < 0.0f ? 1 : 0, back_j = aby < 0.0f ? 1 : 0;
+  const float scale = params_.risk_gain * 0.99f * (s.length_m * s.inv_n) / kRiskFloorScale;
+  auto bound = [&](std::uint32_t sum) {
+    return kBoundShrink * (s.length_m + scale * static_cast<float>(sum));
+  };
+  const SampleKernel::V4i zero = {0, 0, 0, 0};
+  // Least floors of the four whole groups starting at samples first, first + g, .. + 3g.
+  auto fourGroups = [&](std::int32_t first) __attribute__((always_inline)) {
+    const SampleKernel::Points4 p = SampleKernel::samplePoints4(first, g, inv_n, ax, ay, abx, aby);
+    const SampleKernel::Squares4 sq = k.squares4(p.north_m, p.east_m);
+    SampleKernel::V4i bi = sq.i0 - back_i, bj = sq.j0 - back_j;
+    bi = bi < zero ? zero : bi;
+    bj = bj < zero ? zero : bj;
+    const SampleKernel::V4i index = bi * k.cols + bj;
+    return static_cast<std::uint32_t>(g) *
+           (static_cast<std::uint32_t>(mins[index[0]]) + mins[index[1]] + mins[index[2]] +
+            mins[index[3]]);
+  };
+  // The group starting at sample j (short at the end of the segment).
+  auto oneGroup = [&](std::int32_t j) __attribute__((always_inline)) {
+    const float t = (static_cast<float>(j) + 0.5f) * inv_n;
+    const SampleKernel::Square sq = k.square(ax + t * abx, ay + t * aby);
+    const std::int32_t bi = std::max(sq.i0 - back_i, 0), bj = std::max(sq.j0 - back_j, 0);
+    const std::int32_t in_group = s.n - j < g ? s.n - j : g;
+    return static_cast<std::uint32_t>(in_group) * mins[bi * k.cols + bj];
+  };
+  constexpr std::int32_t kChunkGroups = 16;  // groups between early-stop checks
+  std::uint32_t sum = s.coarse_sum;
+  std::int32_t i = s.coarse_i;  // first sample of the next group
+  while (i < s.n && !(bound(sum) > stop_above)) {  // bound: n <= kMaxCostSamples
+    const std::int32_t last = s.n - i > kChunkGroups * g ? i + kChunkGroups * g : s.n;
+    for (; i + 4 * g <= last; i += 4 * g) sum += fourGroups(i);
+    for (; i < last; i += g) sum += oneGroup(i);  // the rest, the last group possibly short
+  }
+  const std::int32_t covered = i < s.n ? i : s.n;
+  s.coarse_sum = sum;
+  s.coarse_i = covered;
+  return bound(sum);
 }
 
 float RiskMap::segmentPartialLowerBound(const SegmentIntegral& s) const {
@@ -645,14 +713,16 @@ float RiskMap::segmentPartialLowerBound(const SegmentIntegral& s) const {
   const float h = s.h_m;
   const float r = params_.vehicle_radius_m;
   const float infl = params_.influence_m;
+  const float inv_infl = inv_influence_;
   const float d0_last = s.i == 0 ? 0.5f * h : h;
   const float d0_end = 0.5f * h;
   const float c1 = s.last_clearance_m;
   const float c2 = s.end_clearance_m;
-  const float i1 = (riskAntiderivative(c1 + kSqrt2 * (d0_last + static_cast<float>(m1) * h), r, infl) -
-                    riskAntiderivative(c1 + kSqrt2 * d0_last, r, infl)) / kSqrt2;
-  const float i2 = m2 > 0 ? (riskAntiderivative(c2 + kSqrt2 * (d0_end + static_cast<float>(m2) * h), r, infl) -
-                             riskAntiderivative(c2 + kSqrt2 * d0_end, r, infl)) / kSqrt2
+  auto g = [&](float u) { return riskAntiderivative(u, r, infl, inv_infl); };
+  const float i1 = (g(c1 + kSqrt2 * (d0_last + static_cast<float>(m1) * h)) -
+                    g(c1 + kSqrt2 * d0_last)) * kInvSqrt2;
+  const float i2 = m2 > 0 ? (g(c2 + kSqrt2 * (d0_end + static_cast<float>(m2) * h)) -
+                             g(c2 + kSqrt2 * d0_end)) * kInvSqrt2
                           : 0.0f;
   float tail = i1 + i2 > 0.0f ? 0.99f * (i1 + i2) : 0.0f;
   if (s.floor_complete()) {

@@ -60,8 +60,14 @@ struct SegmentIntegral {
   std::uint32_t floor_sum = 0;
   std::int32_t floor_i = 0;
   std::uint32_t floor_before_i = 0;
+  // Coarse risk floors (RiskMap::segmentCoarseFloorBound, in 1/255): of the groups of
+  // coarse_group samples before coarse_i (all n once coarse_complete()).
+  std::uint32_t coarse_sum = 0;
+  std::int32_t coarse_i = 0;
+  std::int32_t coarse_group = 0;  // samples per read, chosen at the first call (0: not yet)
   bool done() const { return i >= n; }
   bool floor_complete() const { return inside && floor_i >= n; }
+  bool coarse_complete() const { return inside && coarse_i >= n; }
 };
 
 class RiskMap {
@@ -133,6 +139,16 @@ class RiskMap {
   // their floors too. O(length / res) in all, no allocation.
   float segmentFloorBound(SegmentIntegral& s,
                           float stop_above = std::numeric_limits<float>::infinity()) const;
+  // A weaker, about three times cheaper lower bound of the same kind: one read per group of up
+  // to three consecutive samples, of the least floor of the 2 x 2 squares the group can fall in.
+  // The group spans at most 2h < one cell along the segment, so from the first sample's square
+  // its samples move at most one square per axis, in the direction of the segment: the 2 x 2
+  // block anchored towards that direction holds them all (groups of two when 2h is within
+  // 0.1 % of a cell, of one beyond). Each group adds (its samples) x (the block's least floor)
+  // <= the floors of its samples, so the sum is at most segmentFloorBound's. Early stop and
+  // resumption as segmentFloorBound; the length alone for a segment not inside the box. O(n/3).
+  float segmentCoarseFloorBound(SegmentIntegral& s,
+                                float stop_above = std::numeric_limits<float>::infinity()) const;
 
   // Bounds on segmentCost from the clearances at the two ends (for the planner's pruning; no
   // map access, O(1)). clearanceM is sqrt(2)-Lipschitz (bilinear interpolation of a 1-Lipschitz
@@ -143,7 +159,13 @@ class RiskMap {
   //   segmentRiskFree true => every sample point has clearance >= radius + influence, so
   //   segmentCost == length exactly.
   float segmentCostLowerBound(float clearance_a_m, float clearance_b_m, float length_m) const;
-  bool segmentRiskFree(float clearance_a_m, float clearance_b_m, float length_m) const;
+  bool segmentRiskFree(float clearance_a_m, float clearance_b_m, float length_m) const {
+    // Along the segment clearance >= max(ca - sqrt2 s, cb - sqrt2 (len - s))
+    // >= (ca + cb - sqrt2 len) / 2. Inline: asked once per neighbour of every new node.
+    constexpr float kSqrt2 = 1.41421356f, kMarginM = 1.0e-3f;
+    return 0.5f * (clearance_a_m + clearance_b_m - kSqrt2 * length_m) >=
+           params_.vehicle_radius_m + params_.influence_m + kMarginM;
+  }
 
   // Reachability (PLAN-09): the cells the vehicle can get to from `from_ne` on the last refresh,
   // by a 4-connected flood fill over the passable cells, those whose centre lies farther than
@@ -212,13 +234,14 @@ class RiskMap {
       V4f fu, fw;
     };
     Squares4 squares4(V4f north_m, V4f east_m) const;
-    // Sample points first .. first + 3 of a segment from a along ab, at (j + 1/2) / n as
-    // SegmentIntegral defines them.
+    // Sample points first, first + stride, first + 2 stride, first + 3 stride of a segment from
+    // a along ab, at (j + 1/2) / n as SegmentIntegral defines them.
     struct Points4 {
       V4f north_m, east_m;
     };
-    static Points4 samplePoints4(std::int32_t first, float inv_n, float a_north_m, float a_east_m,
-                                 float ab_north_m, float ab_east_m);
+    static Points4 samplePoints4(std::int32_t first, std::int32_t stride, float inv_n,
+                                 float a_north_m, float a_east_m, float ab_north_m,
+                                 float ab_east_m);
     float centreDistM(const Square& sq) const;
     float centreDistM(float north_m, float east_m) const { return centreDistM(square(north_m, east_m)); }
     __attribute__((always_inline)) float clearanceM(const Square& sq) const {
@@ -259,6 +282,9 @@ class RiskMap {
   // square has at least this risk. Rebuilt by refresh and setParams.
   static constexpr float kRiskFloorScale = 255.0f;
   std::array<std::uint8_t, static_cast<std::size_t>(config::kMaxGridCells)> risk_floor_{};
+  // Per square: the least risk_floor_ of it and its neighbours at +1 row, +1 column and both
+  // (clamped into the grid): the 2 x 2 block anchored there. Rebuilt with risk_floor_.
+  std::array<std::uint8_t, static_cast<std::size_t>(config::kMaxGridCells)> risk_floor_min2_{};
   void rebuildRiskFloor();
   // Per cell: 1 if the cell was an obstacle at the last refresh.
   std::array<std::uint8_t, static_cast<std::size_t>(config::kMaxGridCells)> obstacle_{};

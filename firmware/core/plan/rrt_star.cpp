@@ -86,8 +86,10 @@ void RrtStar::resetTree(const RiskMap& map) {
   if (buckets_east_ < 1) buckets_east_ = 1;
   if (buckets_north_ > kBucketSide) buckets_north_ = kBucketSide;
   if (buckets_east_ > kBucketSide) buckets_east_ = kBucketSide;
-  for (Index& h : bucket_head_) h = kNone;
   node_count_ = 0;
+  sorted_count_ = 0;
+  for (std::int32_t& c : bucket_start_) c = 0;
+  knn_r2_ = 0.0f;
   goal_node_ = kNone;
   extracted_goal_cost_ = kInfCost;
   map_revision_ = map.revision();
@@ -145,9 +147,8 @@ RrtStar::Index RrtStar::addNode(const RiskMap& map, const Vec2f& p, Index parent
   } else {
     cost_[u] = 0.0f;
   }
-  const std::size_t b = static_cast<std::size_t>(bucketOf(p));
-  bucket_next_[u] = bucket_head_[b];
-  bucket_head_[b] = i;
+  bucket_[u] = static_cast<std::uint16_t>(bucketOf(p));
+  if (node_count_ - sorted_count_ >= kIndexTail) sortNodesByBucket();
   return i;
 }
 
@@ -166,104 +167,173 @@ void RrtStar::propagateCosts(Index root) {
   }
 }
 
+void RrtStar::sortNodesByBucket() {
+  // Counting sort: bucket sizes, their prefix sums (the runs), then every node into its run in
+  // node order. O(nodes + buckets).
+  for (std::int32_t& c : bucket_start_) c = 0;
+  for (std::size_t i = 0; i < node_count_; ++i) ++bucket_start_[bucket_[i] + 1u];
+  for (std::size_t b = 0; b < kBuckets; ++b) {
+    bucket_start_[b + 1] += bucket_start_[b];
+    bucket_fill_[b] = bucket_start_[b];
+  }
+  for (std::size_t i = 0; i < node_count_; ++i) {
+    const std::size_t slot = static_cast<std::size_t>(bucket_fill_[bucket_[i]]++);
+    sorted_idx_[slot] = static_cast<Index>(i);
+    sorted_pos_[slot] = pos_[i];
+  }
+  sorted_count_ = node_count_;
+}
+
 RrtStar::Index RrtStar::nearest(const Vec2f& q) const {
+  Index best = kNone;
+  float best_d2 = kInfCost;
+  for (std::size_t i = sorted_count_; i < node_count_; ++i) {  // the unsorted tail
+    const float d2 = (pos_[i] - q).squaredNorm();
+    if (d2 < best_d2) {
+      best_d2 = d2;
+      best = static_cast<Index>(i);
+    }
+  }
   const std::int32_t b = bucketOf(q);
   const std::int32_t bn = b / kBucketSide;
   const std::int32_t be = b % kBucketSide;
-  const std::int32_t max_ring = kBucketSide;
-  Index best = kNone;
-  float best_d2 = kInfCost;
-  for (std::int32_t ring = 0; ring <= max_ring; ++ring) {
+  // One run of buckets of a row, [e0, e1] clipped to the grid.
+  auto scanRun = [&](std::int32_t row, std::int32_t e0, std::int32_t e1) {
+    if (row < 0 || row >= buckets_north_) return;
+    e0 = e0 < 0 ? 0 : e0;
+    e1 = e1 >= buckets_east_ ? buckets_east_ - 1 : e1;
+    if (e0 > e1) return;
+    const std::size_t first = static_cast<std::size_t>(row * kBucketSide + e0);
+    const std::size_t last = static_cast<std::size_t>(row * kBucketSide + e1);
+    const std::int32_t end = bucket_start_[last + 1];
+    for (std::int32_t s = bucket_start_[first]; s < end; ++s) {
+      const float d2 = (sorted_pos_[static_cast<std::size_t>(s)] - q).squaredNorm();
+      if (d2 < best_d2) {
+        best_d2 = d2;
+        best = sorted_idx_[static_cast<std::size_t>(s)];
+      }
+    }
+  };
+  for (std::int32_t ring = 0; ring <= kBucketSide; ++ring) {
     if (best != kNone) {
+      // Every node in this ring or beyond is at least (ring - 1) buckets away.
       const float gap = static_cast<float>(ring - 1) * bucket_m_;
       if (gap > 0.0f && gap * gap >= best_d2) break;
     }
-    const std::int32_t n0 = bn - ring;
-    const std::int32_t n1 = bn + ring;
-    const std::int32_t e0 = be - ring;
-    const std::int32_t e1 = be + ring;
-    if (n0 < 0 && e0 < 0 && n1 >= buckets_north_ && e1 >= buckets_east_ && ring > 0 &&
-        best != kNone) {
-      break;
+    if (ring > 0 && bn - ring < 0 && be - ring < 0 && bn + ring >= buckets_north_ &&
+        be + ring >= buckets_east_) {
+      break;  // the ring lies wholly outside the grid: everything was scanned
     }
-    for (std::int32_t i = n0; i <= n1; ++i) {
-      if (i < 0 || i >= buckets_north_) continue;
-      const bool edge_row = (i == n0 || i == n1);
-      const std::int32_t step = edge_row ? 1 : (e1 - e0 > 0 ? e1 - e0 : 1);
-      for (std::int32_t j = e0; j <= e1; j += step) {
-        if (j < 0 || j >= buckets_east_) continue;
-        for (Index k = bucket_head_[static_cast<std::size_t>(i * kBucketSide + j)]; k != kNone;
-             k = bucket_next_[static_cast<std::size_t>(k)]) {
-          const float d2 = (pos_[static_cast<std::size_t>(k)] - q).squaredNorm();
-          if (d2 < best_d2) {
-            best_d2 = d2;
-            best = k;
-          }
-        }
-      }
+    if (ring == 0) {
+      scanRun(bn, be, be);
+      continue;
+    }
+    scanRun(bn - ring, be - ring, be + ring);  // the ring's two full rows
+    scanRun(bn + ring, be - ring, be + ring);
+    for (std::int32_t i = bn - ring + 1; i <= bn + ring - 1; ++i) {  // its two side columns
+      scanRun(i, be - ring, be - ring);
+      scanRun(i, be + ring, be + ring);
     }
   }
   return best;
 }
 
-std::size_t RrtStar::nearestK(const Vec2f& q, std::size_t k) {
-  // Bounded max-heap of the k closest so far in nb_idx_/nb_d2_ (root = farthest).
+std::size_t RrtStar::gatherWithin(const Vec2f& q, float r2) {
+  const float r = std::sqrt(r2);
+  const std::int32_t lo = bucketOf(q - Vec2f(r, r));  // bucketOf clamps into the grid
+  const std::int32_t hi = bucketOf(q + Vec2f(r, r));
+  const std::int32_t n0 = lo / kBucketSide, e0 = lo % kBucketSide;
+  const std::int32_t n1 = hi / kBucketSide, e1 = hi % kBucketSide;
   std::size_t count = 0;
-  const std::int32_t b = bucketOf(q);
-  const std::int32_t bn = b / kBucketSide;
-  const std::int32_t be = b % kBucketSide;
-  for (std::int32_t ring = 0; ring <= kBucketSide; ++ring) {
-    if (count == k) {
-      const float gap = static_cast<float>(ring - 1) * bucket_m_;
-      if (gap > 0.0f && gap * gap >= nb_d2_[0]) break;
-    }
-    const std::int32_t n0 = bn - ring;
-    const std::int32_t n1 = bn + ring;
-    const std::int32_t e0 = be - ring;
-    const std::int32_t e1 = be + ring;
-    if (ring > 0 && n0 < 0 && e0 < 0 && n1 >= buckets_north_ && e1 >= buckets_east_) break;
-    for (std::int32_t i = n0; i <= n1; ++i) {
-      if (i < 0 || i >= buckets_north_) continue;
-      const bool edge_row = (i == n0 || i == n1);
-      const std::int32_t step = edge_row ? 1 : (e1 - e0 > 0 ? e1 - e0 : 1);
-      for (std::int32_t j = e0; j <= e1; j += step) {
-        if (j < 0 || j >= buckets_east_) continue;
-        for (Index n = bucket_head_[static_cast<std::size_t>(i * kBucketSide + j)]; n != kNone;
-             n = bucket_next_[static_cast<std::size_t>(n)]) {
-          const float d2 = (pos_[static_cast<std::size_t>(n)] - q).squaredNorm();
-          if (count < k) {
-            // Sift up.
-            std::size_t c = count++;
-            while (c > 0) {
-              const std::size_t p = (c - 1) / 2;
-              if (nb_d2_[p] >= d2) break;
-              nb_d2_[c] = nb_d2_[p];
-              nb_idx_[c] = nb_idx_[p];
-              c = p;
-            }
-            nb_d2_[c] = d2;
-            nb_idx_[c] = n;
-          } else if (d2 < nb_d2_[0]) {
-            // Replace the root, sift down.
-            std::size_t c = 0;
-            for (;;) {
-              const std::size_t l = 2 * c + 1;
-              if (l >= count) break;
-              std::size_t m = l;
-              if (l + 1 < count && nb_d2_[l + 1] > nb_d2_[l]) m = l + 1;
-              if (nb_d2_[m] <= d2) break;
-              nb_d2_[c] = nb_d2_[m];
-              nb_idx_[c] = nb_idx_[m];
-              c = m;
-            }
-            nb_d2_[c] = d2;
-            nb_idx_[c] = n;
-          }
-        }
-      }
+  // Written without a branch per node: the slot is always written, kept when inside. Each node
+  // is read once (runs of distinct buckets, then the tail), so count <= node_count_.
+  for (std::int32_t row = n0; row <= n1; ++row) {
+    const std::int32_t end = bucket_start_[static_cast<std::size_t>(row * kBucketSide + e1) + 1];
+    for (std::int32_t s = bucket_start_[static_cast<std::size_t>(row * kBucketSide + e0)]; s < end;
+         ++s) {
+      const float d2 = (sorted_pos_[static_cast<std::size_t>(s)] - q).squaredNorm();
+      cand_idx_[count] = sorted_idx_[static_cast<std::size_t>(s)];
+      cand_d2_[count] = d2;
+      count += d2 <= r2 ? 1u : 0u;
     }
   }
+  for (std::size_t i = sorted_count_; i < node_count_; ++i) {
+    const float d2 = (pos_[i] - q).squaredNorm();
+    cand_idx_[count] = static_cast<Index>(i);
+    cand_d2_[count] = d2;
+    count += d2 <= r2 ? 1u : 0u;
+  }
   return count;
+}
+
+std::size_t RrtStar::nearestK(const Vec2f& q, std::size_t k) {
+  if (k >= node_count_) {  // all of them
+    for (std::size_t i = 0; i < node_count_; ++i) {
+      nb_idx_[i] = static_cast<Index>(i);
+      nb_d2_[i] = (pos_[i] - q).squaredNorm();
+    }
+    return node_count_;
+  }
+  // Radius: the last k-th distance (with a margin), doubled in area until k nodes lie within.
+  // Once it covers the box's diagonal every node is inside, so the loop ends by then: from the
+  // floor (a quarter bucket) that takes fewer than 2 log2(4 * kBucketSide * sqrt 2) + 1 < 20
+  // doublings; 64 is a bound, never reached.
+  const float floor_r2 = 0.0625f * bucket_m_ * bucket_m_;
+  float r2 = knn_r2_ > floor_r2 ? knn_r2_ : floor_r2;
+  std::size_t count = 0;
+  for (int attempt = 0; attempt < 64; ++attempt) {
+    count = gatherWithin(q, r2);
+    if (count >= k) break;
+    r2 *= 2.0f;
+  }
+  if (count < k) {  // cannot happen (see above); be defined anyway: every node
+    for (std::size_t i = 0; i < node_count_; ++i) {
+      cand_idx_[i] = static_cast<Index>(i);
+      cand_d2_[i] = (pos_[i] - q).squaredNorm();
+    }
+    count = node_count_;
+  }
+  // Quickselect (Hoare partition, median of three): afterwards the k smallest distances are in
+  // cand_*[0, k). Each round leaves a strictly smaller range around position k - 1, so there
+  // are fewer rounds than candidates; every inner scan stops at the range's ends.
+  std::size_t lo = 0, hi = count - 1;
+  const std::size_t target = k - 1;
+  for (std::size_t round = 0; round < count && lo < hi; ++round) {
+    const std::size_t mid = lo + (hi - lo) / 2;
+    const float a = cand_d2_[lo], b = cand_d2_[mid], c = cand_d2_[hi];
+    const float pivot = a < b ? (b < c ? b : (a < c ? c : a)) : (a < c ? a : (b < c ? c : b));
+    std::size_t i = lo, j = hi;
+    while (i <= j) {
+      while (i <= hi && cand_d2_[i] < pivot) ++i;
+      while (j > lo && cand_d2_[j] > pivot) --j;
+      if (i > j) break;
+      const float td = cand_d2_[i];
+      cand_d2_[i] = cand_d2_[j];
+      cand_d2_[j] = td;
+      const Index ti = cand_idx_[i];
+      cand_idx_[i] = cand_idx_[j];
+      cand_idx_[j] = ti;
+      ++i;
+      if (j == 0) break;
+      --j;
+    }
+    // Now [lo, j] <= pivot <= [i, hi], and anything strictly between equals the pivot.
+    if (target <= j && j < hi) {
+      hi = j;
+    } else if (target >= i) {
+      lo = i;
+    } else {
+      break;
+    }
+  }
+  float kth_d2 = 0.0f;
+  for (std::size_t i = 0; i < k; ++i) {
+    nb_idx_[i] = cand_idx_[i];
+    nb_d2_[i] = cand_d2_[i];
+    kth_d2 = cand_d2_[i] > kth_d2 ? cand_d2_[i] : kth_d2;
+  }
+  knn_r2_ = 1.3f * kth_d2;
+  return k;
 }
 
 Vec2f RrtStar::sample(const RiskMap& map) {
@@ -324,20 +394,23 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
     }
     heap_[c] = HeapEntry{key, static_cast<std::uint16_t>(item)};
   };
-  auto heapPop = [&]() -> std::size_t {
-    const std::size_t top = heap_[0].item;
-    const HeapEntry last = heap_[--heap_size];
-    std::size_t c = 0;
+  // Places `e` at slot c or below it (c's subtrees are heaps). O(log heap_size).
+  auto heapSiftDown = [&](std::size_t c, const HeapEntry e) {
     for (;;) {
       const std::size_t l = 2 * c + 1;
       if (l >= heap_size) break;
       std::size_t s = l;
       if (l + 1 < heap_size && heap_[l + 1].key < heap_[l].key) s = l + 1;
-      if (heap_[s].key >= last.key) break;
+      if (heap_[s].key >= e.key) break;
       heap_[c] = heap_[s];
       c = s;
     }
-    if (heap_size > 0) heap_[c] = last;
+    heap_[c] = e;
+  };
+  auto heapPop = [&]() -> std::size_t {
+    const std::size_t top = heap_[0].item;
+    const HeapEntry last = heap_[--heap_size];
+    if (heap_size > 0) heapSiftDown(0, last);
     return top;
   };
   // Keys are lower bounds of cost-to-come + edge cost: exact when the end clearances prove the
@@ -359,12 +432,15 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
       nb_level_[i] = 0;
       nb_bound_[i] = len;  // level 0: cost >= length; the clearance bound later
     }
-    heapPush(i, cost_[node] + nb_bound_[i]);
+    heap_[i] = HeapEntry{cost_[node] + nb_bound_[i], static_cast<std::uint16_t>(i)};
   }
-  // Tightens neighbour i's key while it stays <= `until`: end-clearance bound -> risk floors
-  // (segments longer than kFloorMinLengthCells cells) -> the exact integral, evaluated by chunks
-  // with the floors bounding its remaining samples; the key is the best bound known and exact
-  // at the end.
+  // Floyd's heap construction, O(m): every entry sifted down from the last parent up.
+  heap_size = m;
+  for (std::size_t top = m / 2; top-- > 0;) heapSiftDown(top, heap_[top]);
+  // Tightens neighbour i's key while it stays <= `until`: end-clearance bound -> coarse risk
+  // floors -> risk floors (both on segments longer than kFloorMinLengthCells cells) -> the
+  // exact integral, evaluated by chunks with the floors bounding its remaining samples; the key
+  // is the best bound known and exact at the end.
   const float floor_min_d2 = (kFloorMinLengthCells * map.geometry().resolution_m) *
                              (kFloorMinLengthCells * map.geometry().resolution_m);
   // Works on the edge-cost bound nb_bound_ (`until` is an edge cost too): the costs-to-come of
@@ -384,6 +460,16 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
       // Risk floors over the whole segment (long segments only), resumed with the new `until`
       // if an earlier pass stopped early; once complete they also bound the integral's tail.
       if (nb_d2_[i] > floor_min_d2 && !nb_int_[i].floor_complete()) {
+        if (!nb_int_[i].coarse_complete()) {
+          // The coarse floors first (a third of the reads); the full floors only where they
+          // did not settle it.
+          const std::int32_t coarse_before = nb_int_[i].coarse_i;
+          const float coarse = map.segmentCoarseFloorBound(nb_int_[i], until);
+          stats_.coarse_floor_samples +=
+              static_cast<std::uint64_t>(nb_int_[i].coarse_i - coarse_before);
+          if (coarse > nb_bound_[i]) nb_bound_[i] = coarse;
+          if (nb_bound_[i] > until) return;
+        }
         const std::int32_t floored = nb_int_[i].floor_i;
         const float bound = map.segmentFloorBound(nb_int_[i], until);
         stats_.floor_samples += static_cast<std::uint64_t>(nb_int_[i].floor_i - floored);
@@ -701,6 +787,27 @@ bool RrtStar::invariantsHold(const RiskMap& map) const {
     const float seg = map.segmentCost(pos_[static_cast<std::size_t>(p)], pos_[i]);
     if (std::fabs(seg - inc_[i]) > 1.0e-3f * (1.0f + seg)) return false;
     if (!map.motionValid(pos_[static_cast<std::size_t>(p)], pos_[i])) return false;
+  }
+  return true;
+}
+
+bool RrtStar::nearestKExact(const Vec2f& q, std::size_t k) {
+  if (k < 1 || k > kMaxNeighbours) return false;
+  const std::size_t m = nearestK(q, k);
+  if (m != (k < node_count_ ? k : node_count_)) return false;
+  float farthest_taken = 0.0f;
+  // Mark the taken nodes (stack_ as scratch: it is only used inside propagateCosts).
+  for (std::size_t i = 0; i < node_count_; ++i) stack_[i] = 0;
+  for (std::size_t i = 0; i < m; ++i) {
+    const Index n = nb_idx_[i];
+    if (n < 0 || static_cast<std::size_t>(n) >= node_count_) return false;
+    if (stack_[static_cast<std::size_t>(n)] != 0) return false;  // taken twice
+    stack_[static_cast<std::size_t>(n)] = 1;
+    if (nb_d2_[i] != (pos_[static_cast<std::size_t>(n)] - q).squaredNorm()) return false;
+    farthest_taken = nb_d2_[i] > farthest_taken ? nb_d2_[i] : farthest_taken;
+  }
+  for (std::size_t i = 0; i < node_count_; ++i) {
+    if (stack_[i] == 0 && (pos_[i] - q).squaredNorm() < farthest_taken) return false;
   }
   return true;
 }

@@ -2,7 +2,11 @@
 //
 // - Node pool of config::kMaxTreeNodes, index-based tree (parent, first child, siblings).
 // - Neighbour search without allocation: a kBucketSide x kBucketSide grid of buckets over the
-//   box (singly linked lists through the pool), searched ring by ring.
+//   box. The nodes are kept sorted by bucket (a counting sort, redone once kIndexTail nodes were
+//   added since the last; the newest are scanned as a short list), so that the buckets of one
+//   row of the grid are one contiguous run of positions: a search reads runs, not lists. k-NN
+//   gathers the nodes within a radius (the last k-th distance, grown until k are inside) and
+//   selects the k nearest (quickselect); nearest searches ring by ring.
 // - Rewiring: k-nearest RRT*, the same rule as OMPL's RRTstar default:
 //     k = ceil(rewire_factor * 2^(d+1) * e * (1 + 1/d) * ln(n + 1)), d = 2, rewire_factor = 1.1,
 //   where n = nodes in the tree before the new one (k = 36 at n = 1 ... 324 at n = 8191).
@@ -10,7 +14,7 @@
 //   The parent is the neighbour of least cost-to-come + segment cost whose motion is valid; a
 //   neighbour is re-parented to the new node when that is strictly cheaper and valid. Both steps
 //   replace exact integrals by lower bounds tightened only when needed (length, end-clearance
-//   bound, risk floors, exact integral by chunks; RiskMap bound helpers): the same choices as
+//   bound, coarse then full risk floors, exact integral by chunks; RiskMap bound helpers): the same choices as
 //   evaluating every neighbour (up to exact float ties), with few integrals (sdd.md PLAN-18).
 // - Goal bias: while no node reaches the goal, the goal itself is sampled with probability
 //   goal_bias (OMPL samples a GoalState at most once too).
@@ -24,7 +28,7 @@
 // - Pool full: the tree stops growing, iterate() returns pool_full at once, the best path stays.
 // - Deterministic for a given seed, inputs and call sequence (own xorshift64* generator).
 //
-// Memory: about 0.4 MB inside the object; place it in static storage. Not thread-safe.
+// Memory: about 0.55 MB inside the object; place it in static storage. Not thread-safe.
 #pragma once
 
 #include <array>
@@ -76,6 +80,7 @@ struct RrtStats {
   std::uint64_t cost_evaluations = 0;  // segment integrals evaluated to the end
   std::uint64_t cost_samples = 0;      // risk samples taken by them (and by abandoned ones)
   std::uint64_t floor_samples = 0;     // sample points read by the risk-floor bound
+  std::uint64_t coarse_floor_samples = 0;  // sample points covered by the coarse floor bound
   std::uint64_t motion_checks = 0;     // RiskMap::motionValid calls
   std::uint64_t rewire_cost_evaluations = 0;  // of which in the rewiring step
   std::uint64_t rewire_cost_samples = 0;      // samples taken in the rewiring step
@@ -89,6 +94,7 @@ class RrtStar {
   // Largest neighbourhood: k at n = kCapacity - 1 with rewire_factor 1.1 is 324.
   static constexpr std::size_t kMaxNeighbours = 400;
   static constexpr std::int32_t kBucketSide = 32;       // buckets per side of the box
+  static constexpr std::size_t kIndexTail = 64;         // unsorted newest nodes before a re-sort
   static constexpr std::size_t kShortcutWindow = 16;    // waypoints looked ahead per shortcut
   static constexpr float kFloorMinLengthCells = 8.0f;   // risk floors only on longer segments
   static constexpr std::int32_t kIntegralChunk = 8;     // exact integral: samples per bound update
@@ -138,6 +144,10 @@ class RrtStar {
   // equals parent cost + edge cost (relative 1e-4) and every edge passes map.motionValid.
   // O(nodes * depth); not for the control loop.
   bool invariantsHold(const RiskMap& map) const;
+  // Test support: runs the k-NN search for q on the current tree and checks it against a scan
+  // of every node: min(k, nodes) distinct nodes with their true squared distances, and no node
+  // left out closer than one taken. Uses the neighbour scratch: not during iterate(). O(nodes).
+  bool nearestKExact(const Vec2f& q, std::size_t k);
 
  private:
   using Index = std::int32_t;
@@ -152,6 +162,7 @@ class RrtStar {
   void unlinkChild(Index child);
   void propagateCosts(Index root);
   std::int32_t bucketOf(const Vec2f& p) const;
+  void sortNodesByBucket();  // the bucket index: all nodes, counting sort by bucket, O(n + buckets)
   Index nearest(const Vec2f& q) const;
   float cost(const RiskMap& map, const Vec2f& a, const Vec2f& b) {
     ++stats_.cost_evaluations;
@@ -161,7 +172,11 @@ class RrtStar {
     ++stats_.motion_checks;
     return map.motionValid(a, b);
   }
+  // The k nearest nodes of q into nb_idx_ / nb_d2_ (in no particular order); returns their count
+  // (min(k, nodes)). Exact: every node closer than the k-th is among them.
   std::size_t nearestK(const Vec2f& q, std::size_t k);
+  // Nodes within sqrt(r2) of q into cand_idx_ / cand_d2_; returns their count.
+  std::size_t gatherWithin(const Vec2f& q, float r2);
   void step(const RiskMap& map, RrtSlice& slice);
   bool seedWithPath(const RiskMap& map, const Path& previous);
   bool updateBest(const RiskMap& map);
@@ -182,7 +197,14 @@ class RrtStar {
   float bucket_m_ = 1.0f;
   std::int32_t buckets_north_ = 1;
   std::int32_t buckets_east_ = 1;
-  std::array<Index, static_cast<std::size_t>(kBucketSide * kBucketSide)> bucket_head_{};
+  // Bucket index: sorted_* hold nodes 0 .. sorted_count_ - 1 ordered by bucket (by node index
+  // within one), bucket b's run is [bucket_start_[b], bucket_start_[b + 1]); nodes from
+  // sorted_count_ on are the unsorted tail (fewer than kIndexTail).
+  static constexpr std::size_t kBuckets = static_cast<std::size_t>(kBucketSide * kBucketSide);
+  std::array<std::int32_t, kBuckets + 1> bucket_start_{};
+  std::array<std::int32_t, kBuckets> bucket_fill_{};  // scratch of the sort
+  std::size_t sorted_count_ = 0;
+  float knn_r2_ = 0.0f;  // search radius^2 for the next k-NN: 1.3 x the last k-th distance^2
 
   // Node pool (struct of arrays).
   std::size_t node_count_ = 0;
@@ -194,7 +216,12 @@ class RrtStar {
   std::array<Index, kCapacity> first_child_{};
   std::array<Index, kCapacity> next_sibling_{};
   std::array<Index, kCapacity> prev_sibling_{};
-  std::array<Index, kCapacity> bucket_next_{};
+  std::array<std::uint16_t, kCapacity> bucket_{};  // bucketOf(pos_)
+  std::array<Index, kCapacity> sorted_idx_{};
+  std::array<Vec2f, kCapacity> sorted_pos_{};
+  // k-NN candidates (within the search radius; all nodes at most).
+  std::array<Index, kCapacity> cand_idx_{};
+  std::array<float, kCapacity> cand_d2_{};
   Index goal_node_ = kNone;
   float extracted_goal_cost_ = 0.0f;  // tree goal cost at the last extraction
 

@@ -300,7 +300,9 @@ TEST_CASE("MIS-13 a viewpoint is marked reached only where the vehicle has been"
   std::uint32_t given_up_before = 0;
   int reached_checked = 0;
   float worst_m = 0.0f;
-  for (int k = 0; k < 4000 && scene.out.phase != ExplorerPhase::complete; ++k) {
+  // Up to 800 s: room for the mission to end by itself in both modes (the flights and re-plans
+  // differ with every change to the planner's tie-breaking; the count below must not).
+  for (int k = 0; k < 8000 && scene.out.phase != ExplorerPhase::complete; ++k) {
     scene.sense(k, 5);
     scene.decide(k, 100);
     const NextBestView& nbv = g_explorer.nextBestView();
@@ -322,7 +324,10 @@ TEST_CASE("MIS-13 a viewpoint is marked reached only where the vehicle has been"
     track.push_back(scene.position());
   }
   INFO((face_runs ? "face runs: " : "viewpoint by viewpoint: ")
-       << "reached " << reached_checked << ", worst distance to the marked viewpoint " << worst_m << " m");
+       << "reached " << reached_checked << ", worst distance to the marked viewpoint " << worst_m
+       << " m, given up " << given_up_before << ", complete "
+       << (scene.out.phase == ExplorerPhase::complete) << ", chosen "
+       << g_explorer.counters().targets_chosen);
   if (face_runs) CHECK(g_explorer.counters().face_runs >= 1);
   CHECK(reached_checked >= (face_runs ? 2 : 3));  // a run covers a whole face: fewer targets
   CHECK(worst_m <= allowed_m);

@@ -338,7 +338,7 @@ TEST_CASE("PLAN-05 risk-floor bounds on the segment cost hold, alone and under a
   p.risk_gain = 10.0f;
   REQUIRE(g_risk.setParams(p) == RiskMapError::ok);
   REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
-  int tighter = 0, stopped = 0;
+  int tighter = 0, stopped = 0, coarse_tighter = 0, coarse_stopped = 0, groups_of_three = 0;
   for (int round = 0; round < 2; ++round) {
     if (round == 1) {
       // New risk parameters take effect without a refresh: the floors follow them (a smaller
@@ -368,6 +368,26 @@ TEST_CASE("PLAN-05 risk-floor bounds on the segment cost hold, alone and under a
       REQUIRE(integrateChecked(g_risk, s, cost) == cost);
       // The floor pass (four samples at a time) read the squares the integral read.
       REQUIRE(s.floor_before_i == s.floor_sum);
+      // The coarse floors: at most the floors (sample by sample, group by group), so a lower
+      // bound too; stopped early and resumed, the same sum as in one pass.
+      uvp::SegmentIntegral c;
+      g_risk.beginSegment(c, a, b, ca, cb);
+      const float coarse_bound = g_risk.segmentCoarseFloorBound(c);
+      REQUIRE(c.coarse_complete());
+      REQUIRE(c.coarse_sum <= s.floor_sum);
+      REQUIRE(coarse_bound <= floor_bound);
+      if (coarse_bound > g_risk.segmentCostLowerBound(ca, cb, (b - a).norm()) * 1.01f) ++coarse_tighter;
+      if (c.coarse_group == 3) ++groups_of_three;
+      uvp::SegmentIntegral cr;
+      g_risk.beginSegment(cr, a, b, ca, cb);
+      const float coarse_threshold = 0.5f * (coarse_bound + (b - a).norm());
+      const float coarse_early = g_risk.segmentCoarseFloorBound(cr, coarse_threshold);
+      if (!cr.coarse_complete()) {
+        ++coarse_stopped;
+        REQUIRE(coarse_early > coarse_threshold);
+        REQUIRE(g_risk.segmentCoarseFloorBound(cr) == coarse_bound);
+        REQUIRE(cr.coarse_sum == c.coarse_sum);
+      }
       // Stopped early at a threshold below the floors: a bound above the threshold; resumed,
       // the same floors as in one pass.
       uvp::SegmentIntegral r;
@@ -382,14 +402,20 @@ TEST_CASE("PLAN-05 risk-floor bounds on the segment cost hold, alone and under a
       }
     }
   }
-  CAPTURE(tighter, stopped);
+  CAPTURE(tighter, stopped, coarse_tighter, coarse_stopped, groups_of_three);
   REQUIRE(tighter > 2000);  // tighter than the end-clearance bound on many segments
   REQUIRE(stopped > 100);   // the early stop was exercised
+  REQUIRE(coarse_tighter > 1000);
+  REQUIRE(coarse_stopped > 100);
+  REQUIRE(groups_of_three > 10000);  // most segments read one block per three samples
+  REQUIRE(groups_of_three < 20000);  // and the groups of two (2h near a cell) occur too
   // A segment with an end outside the box: the length only, and no floors recorded.
   uvp::SegmentIntegral out;
   g_risk.beginSegment(out, Vec2f(-1.0f, 5.0f), Vec2f(20.0f, 20.0f), 0.0f, 0.0f);
   REQUIRE(g_risk.segmentFloorBound(out) <= (Vec2f(20.0f, 20.0f) - Vec2f(-1.0f, 5.0f)).norm());
   REQUIRE_FALSE(out.floor_complete());
+  REQUIRE(g_risk.segmentCoarseFloorBound(out) <= (Vec2f(20.0f, 20.0f) - Vec2f(-1.0f, 5.0f)).norm());
+  REQUIRE_FALSE(out.coarse_complete());
 }
 
 TEST_CASE("PLAN-09 reachability: a sealed region is unreachable, a gap as wide as the vehicle is not",

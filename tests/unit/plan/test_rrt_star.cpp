@@ -264,3 +264,38 @@ TEST_CASE("PLAN-18 bound pruning makes the same choices as evaluating every neig
   REQUIRE(g_rrt.setParams(RrtParams{}) == RrtStatus::ok);
   REQUIRE(g_rrt2.setParams(RrtParams{}) == RrtStatus::ok);
 }
+
+TEST_CASE("PLAN-21 the k-nearest search returns exactly the k nearest nodes", "[plan][rrt][PLAN-21]") {
+  // The search reads the bucket-sorted nodes plus the unsorted newest ones, within a radius
+  // learnt from the last query: slices of odd lengths leave the tail at every length, and the
+  // queries jump between far points so the learnt radius is often too small or too large.
+  wallWorld();
+  REQUIRE(g_rrt.setParams(RrtParams{}) == RrtStatus::ok);
+  g_rrt.forgetSolution();
+  REQUIRE(g_rrt.start(g_risk, kStart, kGoal, 5u) == RrtStatus::ok);
+  std::uint32_t lcg = 12345u;
+  auto coord = [&lcg]() {
+    lcg = lcg * 1664525u + 1013904223u;
+    return -25.0f + 50.0f * static_cast<float>(lcg >> 8) / 16777216.0f;  // also outside the box
+  };
+  const std::size_t ks[] = {1, 7, 36, 287, RrtStar::kMaxNeighbours};
+  int checked = 0;
+  for (int slice = 0; slice < 400 && !g_rrt.poolFull(); ++slice) {
+    (void)g_rrt.iterate(g_risk, static_cast<std::uint32_t>(1 + (slice * 37) % 113));
+    for (int j = 0; j < 3; ++j) {
+      const Vec2f q(coord(), coord());
+      const std::size_t k = ks[(slice + j) % 5];
+      INFO("slice " << slice << ", nodes " << g_rrt.nodeCount() << ", k " << k << ", q " << q.x()
+                    << "," << q.y());
+      REQUIRE(g_rrt.nearestKExact(q, k));
+      ++checked;
+    }
+  }
+  CHECK(g_rrt.nodeCount() > 3000);
+  // A query on a node itself and one far outside the box.
+  REQUIRE(g_rrt.nearestKExact(kStart, 36));
+  REQUIRE(g_rrt.nearestKExact(Vec2f(1000.0f, -1000.0f), 287));
+  REQUIRE(!g_rrt.nearestKExact(kStart, 0));
+  REQUIRE(!g_rrt.nearestKExact(kStart, RrtStar::kMaxNeighbours + 1));
+  CHECK(checked > 300);
+}
