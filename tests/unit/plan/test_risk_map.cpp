@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "firmware/core/plan/risk_map.hpp"
@@ -369,36 +370,41 @@ TEST_CASE("PLAN-05 risk-floor bounds on the segment cost hold, alone and under a
       // The floor pass (four samples at a time) read the squares the integral read.
       REQUIRE(s.floor_before_i == s.floor_sum);
       // The coarse floors: at most the floors (sample by sample, group by group), so a lower
-      // bound too; stopped early and resumed, the same sum as in one pass.
+      // bound too.
       uvp::SegmentIntegral c;
       g_risk.beginSegment(c, a, b, ca, cb);
       const float coarse_bound = g_risk.segmentCoarseFloorBound(c);
       REQUIRE(c.coarse_complete());
       REQUIRE(c.coarse_sum <= s.floor_sum);
       REQUIRE(coarse_bound <= floor_bound);
-      if (coarse_bound > g_risk.segmentCostLowerBound(ca, cb, (b - a).norm()) * 1.01f) ++coarse_tighter;
-      if (c.coarse_group == 3) ++groups_of_three;
-      uvp::SegmentIntegral cr;
-      g_risk.beginSegment(cr, a, b, ca, cb);
-      const float coarse_threshold = 0.5f * (coarse_bound + (b - a).norm());
-      const float coarse_early = g_risk.segmentCoarseFloorBound(cr, coarse_threshold);
-      if (!cr.coarse_complete()) {
-        ++coarse_stopped;
-        REQUIRE(coarse_early > coarse_threshold);
-        REQUIRE(g_risk.segmentCoarseFloorBound(cr) == coarse_bound);
-        REQUIRE(cr.coarse_sum == c.coarse_sum);
+      if (coarse_bound > g_risk.segmentCostLowerBound(ca, cb, (b - a).norm()) * 1.01f) {
+        ++coarse_tighter;
       }
-      // Stopped early at a threshold below the floors: a bound above the threshold; resumed,
-      // the same floors as in one pass.
-      uvp::SegmentIntegral r;
-      g_risk.beginSegment(r, a, b, ca, cb);
-      const float threshold = 0.5f * (floor_bound + (b - a).norm());
-      const float early = g_risk.segmentFloorBound(r, threshold);
-      if (!r.floor_complete()) {
-        ++stopped;
+      if (c.coarse_group == 3) ++groups_of_three;
+      // Either pass stopped early at a threshold below its full bound answers above the
+      // threshold; resumed, it gives the sum and the bound of one pass. True if it stopped.
+      using uvp::SegmentIntegral;
+      auto stopsAndResumes = [&](float (RiskMap::*pass)(SegmentIntegral&, float) const,
+                                 bool (SegmentIntegral::*complete)() const,
+                                 std::uint32_t SegmentIntegral::*sum, float full_bound,
+                                 std::uint32_t full_sum) {
+        SegmentIntegral r;
+        g_risk.beginSegment(r, a, b, ca, cb);
+        const float threshold = 0.5f * (full_bound + (b - a).norm());
+        const float early = (g_risk.*pass)(r, threshold);
+        if ((r.*complete)()) return false;
         REQUIRE(early > threshold);
-        REQUIRE(g_risk.segmentFloorBound(r) == floor_bound);
-        REQUIRE(r.floor_sum == s.floor_sum);
+        REQUIRE((g_risk.*pass)(r, std::numeric_limits<float>::infinity()) == full_bound);
+        REQUIRE(r.*sum == full_sum);
+        return true;
+      };
+      if (stopsAndResumes(&RiskMap::segmentCoarseFloorBound, &SegmentIntegral::coarse_complete,
+                          &SegmentIntegral::coarse_sum, coarse_bound, c.coarse_sum)) {
+        ++coarse_stopped;
+      }
+      if (stopsAndResumes(&RiskMap::segmentFloorBound, &SegmentIntegral::floor_complete,
+                          &SegmentIntegral::floor_sum, floor_bound, s.floor_sum)) {
+        ++stopped;
       }
     }
   }
