@@ -9,7 +9,7 @@
 // must be allowed to enter unexplored water; the sonar sees ahead before it gets there). See
 // sdd.md (PLAN-02).
 //
-// Storage: fixed arrays of config::kMaxGridCells inside the object (about 1.6 MB): place the
+// Storage: fixed arrays of config::kMaxGridCells inside the object (about 1.9 MB): place the
 // object in static storage. Not thread-safe: refresh() and the queries must not overlap.
 #pragma once
 

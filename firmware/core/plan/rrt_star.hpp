@@ -28,7 +28,7 @@
 // - Pool full: the tree stops growing, iterate() returns pool_full at once, the best path stays.
 // - Deterministic for a given seed, inputs and call sequence (own xorshift64* generator).
 //
-// Memory: about 0.55 MB inside the object; place it in static storage. Not thread-safe.
+// Memory: about 0.59 MB inside the object; place it in static storage. Not thread-safe.
 #pragma once
 
 #include <array>
