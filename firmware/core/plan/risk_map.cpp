@@ -657,7 +657,8 @@ float RiskMap::segmentCoarseFloorBound(SegmentIntegral& s, float stop_above) con
   const std::uint8_t* const mins = risk_floor_min2_.data();
   const float ax = s.a_ne.x(), ay = s.a_ne.y(), abx = s.ab_ne.x(), aby = s.ab_ne.y();
   const float inv_n = s.inv_n;
-  // The block is anchored one square back on an axis the segment runs down.
+  // The block is anchored one square back on each axis along which the segment's coordinate
+  // falls (its samples move to lower squares there).
   const std::int32_t back_i = abx < 0.0f ? 1 : 0, back_j = aby < 0.0f ? 1 : 0;
   const float scale = params_.risk_gain * 0.99f * (s.length_m * s.inv_n) / kRiskFloorScale;
   auto bound = [&](std::uint32_t sum) {

@@ -396,7 +396,7 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
   };
   // Places `e` at slot c or below it (c's subtrees are heaps). O(log heap_size).
   auto heapSiftDown = [&](std::size_t c, const HeapEntry e) {
-    for (;;) {
+    for (;;) {  // bound: c at least doubles per level, so log2(heap_size) levels
       const std::size_t l = 2 * c + 1;
       if (l >= heap_size) break;
       std::size_t s = l;
