@@ -14,8 +14,9 @@
 //   The parent is the neighbour of least cost-to-come + segment cost whose motion is valid; a
 //   neighbour is re-parented to the new node when that is strictly cheaper and valid. Both steps
 //   replace exact integrals by lower bounds tightened only when needed (length, end-clearance
-//   bound, coarse then full risk floors, exact integral by chunks; RiskMap bound helpers): the same choices as
-//   evaluating every neighbour (up to exact float ties), with few integrals (sdd.md PLAN-18).
+//   bound, coarse then full risk floors, exact integral by chunks; RiskMap bound helpers): the
+//   same choices as evaluating every neighbour (up to exact float ties), with few integrals
+//   (sdd.md PLAN-18).
 // - Goal bias: while no node reaches the goal, the goal itself is sampled with probability
 //   goal_bias (OMPL samples a GoalState at most once too).
 // - Sampler reusing the last best solution (Hernandez et al. 2016): once a path is known, a
