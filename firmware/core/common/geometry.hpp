@@ -18,6 +18,7 @@ using TimeUs = std::int64_t;    // monotonic microseconds
 
 inline constexpr float kPi = 3.14159265358979323846f;
 inline constexpr float kTwoPi = 2.0f * kPi;
+inline constexpr float kSqrt2 = 1.41421356f;
 
 inline constexpr float degToRad(float deg) { return deg * (kPi / 180.0f); }
 inline constexpr float radToDeg(float rad) { return rad * (180.0f / kPi); }

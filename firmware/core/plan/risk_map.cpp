@@ -13,7 +13,6 @@ namespace {
 // enough to dominate any real squared distance ((2 * 1024)^2 ~ 4e6 cells^2), small enough that
 // sums stay finite and differences of two such values stay exact-ish (no inf - inf = NaN).
 constexpr float kNoObstacleSq = 1.0e12f;
-constexpr float kSqrt2 = 1.41421356f;
 constexpr float kInvSqrt2 = 0.70710678f;
 // motionValid checks a circle this much larger than stateValid, so that every point of a
 // segment it accepts also passes stateValid despite float rounding in the two formulas.
@@ -417,10 +416,9 @@ float RiskMap::segmentCostLowerBound(float ca, float cb, float len) const {
   const float infl = params_.influence_m;
   const float inv_infl = inv_influence_;
   // integral_{s0}^{half} risk(c + sqrt2 s) ds = (G(c + sqrt2 half) - G(c + sqrt2 s0)) / sqrt2.
-  const float ia = (riskAntiderivative(ca + kSqrt2 * half, r, infl, inv_infl) -
-                    riskAntiderivative(ca + kSqrt2 * s0, r, infl, inv_infl)) * kInvSqrt2;
-  const float ib = (riskAntiderivative(cb + kSqrt2 * half, r, infl, inv_infl) -
-                    riskAntiderivative(cb + kSqrt2 * s0, r, infl, inv_infl)) * kInvSqrt2;
+  auto g = [&](float u) { return riskAntiderivative(u, r, infl, inv_infl); };
+  const float ia = (g(ca + kSqrt2 * half) - g(ca + kSqrt2 * s0)) * kInvSqrt2;
+  const float ib = (g(cb + kSqrt2 * half) - g(cb + kSqrt2 * s0)) * kInvSqrt2;
   const float risk_part = ia + ib;
   // 0.99: float rounding of the two computations.
   return kBoundShrink * (len + params_.risk_gain * (risk_part > 0.0f ? 0.99f * risk_part : 0.0f));
@@ -608,17 +606,19 @@ float RiskMap::segmentValue(const SegmentIntegral& s) const {
   return s.length_m + params_.risk_gain * s.risk_sum * (s.length_m * s.inv_n);
 }
 
+float RiskMap::floorSumBound(const SegmentIntegral& s, std::uint32_t floor_sum) const {
+  // 0.99 and kBoundShrink as for the other bounds: float rounding of the exact sum.
+  const float scale = params_.risk_gain * 0.99f * (s.length_m * s.inv_n) / kRiskFloorScale;
+  return kBoundShrink * (s.length_m + scale * static_cast<float>(floor_sum));
+}
+
 float RiskMap::segmentFloorBound(SegmentIntegral& s, float stop_above) const {
   if (s.n <= 0 || !s.inside) return kBoundShrink * s.length_m;
   const SampleKernel k = sampleKernel();
   const std::uint8_t* const floors = risk_floor_.data();
   const float ax = s.a_ne.x(), ay = s.a_ne.y(), abx = s.ab_ne.x(), aby = s.ab_ne.y();
   const float inv_n = s.inv_n;
-  // 0.99 and kBoundShrink as for the other bounds: float rounding of the exact sum.
-  const float scale = params_.risk_gain * 0.99f * (s.length_m * s.inv_n) / kRiskFloorScale;
-  auto bound = [&](std::uint32_t floor_sum) {
-    return kBoundShrink * (s.length_m + scale * static_cast<float>(floor_sum));
-  };
+  auto bound = [&](std::uint32_t floor_sum) { return floorSumBound(s, floor_sum); };
   constexpr std::int32_t kChunk = 32;  // samples between early-stop checks
   std::uint32_t floor_sum = s.floor_sum;
   std::int32_t i = s.floor_i;
@@ -660,10 +660,7 @@ float RiskMap::segmentCoarseFloorBound(SegmentIntegral& s, float stop_above) con
   // The block is anchored one square back on each axis along which the segment's coordinate
   // falls (its samples move to lower squares there).
   const std::int32_t back_i = abx < 0.0f ? 1 : 0, back_j = aby < 0.0f ? 1 : 0;
-  const float scale = params_.risk_gain * 0.99f * (s.length_m * s.inv_n) / kRiskFloorScale;
-  auto bound = [&](std::uint32_t sum) {
-    return kBoundShrink * (s.length_m + scale * static_cast<float>(sum));
-  };
+  auto bound = [&](std::uint32_t sum) { return floorSumBound(s, sum); };
   const SampleKernel::V4i zero = {0, 0, 0, 0};
   // Least floors of the four whole groups starting at samples first, first + g, .. + 3g.
   auto fourGroups = [&](std::int32_t first) __attribute__((always_inline)) {

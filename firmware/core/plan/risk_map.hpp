@@ -162,7 +162,7 @@ class RiskMap {
   bool segmentRiskFree(float clearance_a_m, float clearance_b_m, float length_m) const {
     // Along the segment clearance >= max(ca - sqrt2 s, cb - sqrt2 (len - s))
     // >= (ca + cb - sqrt2 len) / 2. Inline: asked once per neighbour of every new node.
-    constexpr float kSqrt2 = 1.41421356f, kMarginM = 1.0e-3f;
+    constexpr float kMarginM = 1.0e-3f;
     return 0.5f * (clearance_a_m + clearance_b_m - kSqrt2 * length_m) >=
            params_.vehicle_radius_m + params_.influence_m + kMarginM;
   }
@@ -286,6 +286,9 @@ class RiskMap {
   // (clamped into the grid): the 2 x 2 block anchored there. Rebuilt with risk_floor_.
   std::array<std::uint8_t, static_cast<std::size_t>(config::kMaxGridCells)> risk_floor_min2_{};
   void rebuildRiskFloor();
+  // The segment-cost bound from a sum of floors (in 1/kRiskFloorScale) over s's samples, or over
+  // groups of them each counted once per sample: both floor passes' answer. O(1).
+  float floorSumBound(const SegmentIntegral& s, std::uint32_t floor_sum) const;
   // Per cell: 1 if the cell was an obstacle at the last refresh.
   std::array<std::uint8_t, static_cast<std::size_t>(config::kMaxGridCells)> obstacle_{};
   // Per cell: kReachedAny if reached by the last computeReachable (valid while reach_revision_
