@@ -400,7 +400,7 @@ namespace {
 // more than the rest of it.
 inline float riskAntiderivative(float u, float radius_m, float influence_m, float inv_influence) {
   float x = 1.0f - (u - radius_m) * inv_influence;
-  x = x < 0.0f ? 0.0f : (x > 1.0f ? 1.0f : x);
+  x = std::min(std::max(x, 0.0f), 1.0f);  // maxss, minss (the nested ?: became a branch)
   const float beyond = radius_m + (influence_m * (1.0f / 3.0f)) * (1.0f - x * x * x);
   return u <= radius_m ? u : beyond;
 }

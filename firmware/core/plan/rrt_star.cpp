@@ -293,12 +293,51 @@ std::size_t RrtStar::nearestK(const Vec2f& q, std::size_t k) {
     }
     count = node_count_;
   }
-  // Quickselect (Hoare partition, median of three): afterwards the k smallest distances are in
-  // cand_*[0, k). Each round leaves a strictly smaller range around position k - 1, so there
-  // are fewer rounds than candidates; every inner scan stops at the range's ends.
-  std::size_t lo = 0, hi = count - 1;
-  const std::size_t target = k - 1;
-  for (std::size_t round = 0; round < count && lo < hi; ++round) {
+  // Selection by distance bins: the candidates' squared distances, in [0, r2], fall into
+  // kKnnBins bins of equal width (equal area, so about equally full for an even tree). Every
+  // node of a bin below the one holding the k-th distance is among the k nearest; from that
+  // bin only the missing few are chosen, by quickselect. The passes over the candidates have
+  // no branch that depends on a distance (a quickselect over all of them mispredicts about
+  // every other comparison).
+  std::array<std::uint16_t, kKnnBins> bins{};
+  const float bin_scale = static_cast<float>(kKnnBins) / r2;
+  auto binOf = [&](float d2) {
+    const std::int32_t b = static_cast<std::int32_t>(d2 * bin_scale);  // monotone in d2
+    return b < static_cast<std::int32_t>(kKnnBins) ? b : static_cast<std::int32_t>(kKnnBins) - 1;
+  };
+  for (std::size_t i = 0; i < count; ++i) ++bins[static_cast<std::size_t>(binOf(cand_d2_[i]))];
+  std::int32_t kth_bin = 0;
+  std::size_t below = 0;  // candidates in the bins before kth_bin (< k)
+  for (std::size_t b = 0; b < kKnnBins; ++b) {
+    if (below + bins[b] >= k) {
+      kth_bin = static_cast<std::int32_t>(b);
+      break;
+    }
+    below += bins[b];
+  }
+  // One pass: bins below kth_bin go straight to the result, kth_bin's nodes to the front of
+  // the candidate arrays (written at or before the slot read, so nothing unread is lost).
+  std::size_t taken = 0, tied = 0;
+  for (std::size_t i = 0; i < count; ++i) {
+    const std::int32_t b = binOf(cand_d2_[i]);
+    const Index idx = cand_idx_[i];
+    const float d2 = cand_d2_[i];
+    nb_idx_[taken] = idx;  // taken <= below < k: always a slot of the result
+    nb_d2_[taken] = d2;
+    // Sign bits, not ?: (which GCC turned into a branch): b < kth_bin, b == kth_bin, both < 2^31.
+    taken += static_cast<std::uint32_t>(b - kth_bin) >> 31;
+    cand_idx_[tied] = idx;
+    cand_d2_[tied] = d2;
+    tied += static_cast<std::uint32_t>((b ^ kth_bin) - 1) >> 31;
+  }
+  const std::size_t want = k - below;  // >= 1, <= tied
+  // Quickselect (Hoare partition, median of three) of the `want` smallest of kth_bin's nodes:
+  // afterwards they are in cand_*[0, want). Each round leaves a strictly smaller range around
+  // position want - 1, so there are fewer rounds than nodes; every inner scan stops at the
+  // range's ends.
+  std::size_t lo = 0, hi = tied - 1;
+  const std::size_t target = want - 1;
+  for (std::size_t round = 0; round < tied && lo < hi; ++round) {
     const std::size_t mid = lo + (hi - lo) / 2;
     const float a = cand_d2_[lo], b = cand_d2_[mid], c = cand_d2_[hi];
     const float pivot = a < b ? (b < c ? b : (a < c ? c : a)) : (a < c ? a : (b < c ? c : b));
@@ -327,9 +366,9 @@ std::size_t RrtStar::nearestK(const Vec2f& q, std::size_t k) {
     }
   }
   float kth_d2 = 0.0f;
-  for (std::size_t i = 0; i < k; ++i) {
-    nb_idx_[i] = cand_idx_[i];
-    nb_d2_[i] = cand_d2_[i];
+  for (std::size_t i = 0; i < want; ++i) {
+    nb_idx_[below + i] = cand_idx_[i];
+    nb_d2_[below + i] = cand_d2_[i];
     kth_d2 = cand_d2_[i] > kth_d2 ? cand_d2_[i] : kth_d2;
   }
   knn_r2_ = 1.3f * kth_d2;
@@ -383,9 +422,13 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
 
   // Choose the parent: best-first over keys (lower bound cost + length, then exact cost + edge
   // cost); the first element popped with an exact key and a valid motion is the cheapest valid.
+  // heap_[heap_size] is always an entry with an infinite key, so a sift compares a node's two
+  // children without asking whether the right one exists.
+  const HeapEntry sentinel{kInfCost, 0};
   std::size_t heap_size = 0;
   auto heapPush = [&](std::size_t item, float key) {
     std::size_t c = heap_size++;
+    heap_[heap_size] = sentinel;
     while (c > 0) {
       const std::size_t p = (c - 1) / 2;
       if (heap_[p].key <= key) break;
@@ -399,8 +442,7 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
     for (;;) {  // bound: c at least doubles per level, so log2(heap_size) levels
       const std::size_t l = 2 * c + 1;
       if (l >= heap_size) break;
-      std::size_t s = l;
-      if (l + 1 < heap_size && heap_[l + 1].key < heap_[l].key) s = l + 1;
+      const std::size_t s = l + (heap_[l + 1].key < heap_[l].key ? 1u : 0u);  // l + 1: sentinel
       if (heap_[s].key >= e.key) break;
       heap_[c] = heap_[s];
       c = s;
@@ -410,6 +452,7 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
   auto heapPop = [&]() -> std::size_t {
     const std::size_t top = heap_[0].item;
     const HeapEntry last = heap_[--heap_size];
+    heap_[heap_size] = sentinel;
     if (heap_size > 0) heapSiftDown(0, last);
     return top;
   };
@@ -436,6 +479,7 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
   }
   // Floyd's heap construction, O(m): every entry sifted down from the last parent up.
   heap_size = m;
+  heap_[m] = sentinel;
   for (std::size_t top = m / 2; top-- > 0;) heapSiftDown(top, heap_[top]);
   // Tightens neighbour i's key while it stays <= `until`: end-clearance bound -> coarse risk
   // floors -> risk floors (both on segments longer than kFloorMinLengthCells cells) -> the
@@ -497,6 +541,7 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
   if (!params_.bound_pruning) {
     // Reference mode: every neighbour's edge cost exactly, then the same selection.
     heap_size = 0;
+    heap_[0] = sentinel;
     for (std::size_t i = 0; i < m; ++i) {
       const std::size_t node = static_cast<std::size_t>(nb_idx_[i]);
       if (!nb_exact_[i]) {
@@ -511,14 +556,21 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
   Index parent = kNone;
   float parent_inc = 0.0f;
   const std::size_t max_pops = m * static_cast<std::size_t>(RiskMap::kMaxCostSamples / kIntegralChunk + 4);
+  // The top is refined in place up to the least key below it, then sifted down from the root:
+  // its new key is just above that one, so it sinks a level or two, where a pop and a push
+  // would sift the heap's last entry down the whole height first.
   for (std::size_t guard = 0; guard < max_pops && heap_size > 0; ++guard) {
-    const std::size_t i = heapPop();
+    const std::size_t i = heap_[0].item;
     const std::size_t node = static_cast<std::size_t>(nb_idx_[i]);
     if (!nb_exact_[i]) {
-      refine(i, heap_size > 0 ? heap_[0].key - cost_[node] : kInfCost);
-      heapPush(i, cost_[node] + nb_bound_[i]);
+      float next_key = kInfCost;
+      if (heap_size > 1) next_key = heap_[1].key;
+      if (heap_size > 2 && heap_[2].key < next_key) next_key = heap_[2].key;
+      refine(i, next_key < kInfCost ? next_key - cost_[node] : kInfCost);
+      heapSiftDown(0, HeapEntry{cost_[node] + nb_bound_[i], static_cast<std::uint16_t>(i)});
       continue;
     }
+    (void)heapPop();
     if (nb_valid_[i] == 0) nb_valid_[i] = valid(map, pos_[node], x_new) ? 1 : -1;
     if (nb_valid_[i] == 1) {
       parent = nb_idx_[i];
@@ -575,6 +627,29 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
   }
 }
 
+bool RrtStar::costBelow(const RiskMap& map, std::size_t a, std::size_t b, float limit,
+                        float& cost_out) {
+  // The planner's bounds in the planner's order, each a lower bound of segmentCost: the first
+  // that reaches `limit` settles it, and most shortcut candidates never need their integral.
+  const float length = (pos_[b] - pos_[a]).norm();
+  if (!(length < limit)) return false;
+  if (!(map.segmentCostLowerBound(clear_[a], clear_[b], length) < limit)) return false;
+  SegmentIntegral& seg = shortcut_int_;
+  map.beginSegment(seg, pos_[a], pos_[b], clear_[a], clear_[b]);
+  const float floor_min_m = kFloorMinLengthCells * map.geometry().resolution_m;
+  if (length > floor_min_m) {
+    if (!(map.segmentCoarseFloorBound(seg, limit) < limit)) return false;
+    if (!(map.segmentFloorBound(seg, limit) < limit)) return false;
+  }
+  for (std::int32_t guard = 0; guard <= RiskMap::kMaxCostSamples && !seg.done(); ++guard) {
+    (void)map.advanceSegment(seg, kIntegralChunk);
+    if (!seg.done() && !(map.segmentPartialLowerBound(seg) < limit)) return false;
+  }
+  ++stats_.cost_evaluations;
+  cost_out = map.segmentValue(seg);  // == segmentCost(pos a, pos b), bit for bit
+  return cost_out < limit;
+}
+
 bool RrtStar::updateBest(const RiskMap& map) {
   if (goal_node_ == kNone) return false;
   const float tree_cost = cost_[static_cast<std::size_t>(goal_node_)];
@@ -606,9 +681,13 @@ bool RrtStar::updateBest(const RiskMap& map) {
       for (std::size_t j = j_max; j >= i + 2; --j) {
         const std::size_t cj = static_cast<std::size_t>(chain_[j]);
         const float chain_cost = cost_[cj] - cost_[ci];
-        if ((pos_[cj] - pos_[ci]).norm() >= chain_cost) continue;
-        const float direct = cost(map, pos_[ci], pos_[cj]);
-        if (!(direct < chain_cost)) continue;
+        float direct = 0.0f;
+        if (params_.bound_pruning) {
+          if (!costBelow(map, ci, cj, chain_cost, direct)) continue;
+        } else {  // reference mode (PLAN-18): the exact cost of every candidate
+          direct = cost(map, pos_[ci], pos_[cj]);
+          if (!(direct < chain_cost)) continue;
+        }
         if (!valid(map, pos_[ci], pos_[cj])) continue;
         next = j;
         next_cost = direct;

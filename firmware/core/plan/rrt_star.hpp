@@ -96,6 +96,7 @@ class RrtStar {
   static constexpr std::size_t kMaxNeighbours = 400;
   static constexpr std::int32_t kBucketSide = 32;       // buckets per side of the box
   static constexpr std::size_t kIndexTail = 64;         // unsorted newest nodes before a re-sort
+  static constexpr std::size_t kKnnBins = 64;          // k-NN selection: distance bins
   static constexpr std::size_t kShortcutWindow = 16;    // waypoints looked ahead per shortcut
   static constexpr float kFloorMinLengthCells = 8.0f;   // risk floors only on longer segments
   static constexpr std::int32_t kIntegralChunk = 8;     // exact integral: samples per bound update
@@ -169,6 +170,9 @@ class RrtStar {
     ++stats_.cost_evaluations;
     return map.segmentCost(a, b);
   }
+  // True, with the exact cost of the segment between nodes a and b (== cost()), when that
+  // cost is below `limit`; false, the cost left unknown, when a lower bound reaches `limit`.
+  bool costBelow(const RiskMap& map, std::size_t a, std::size_t b, float limit, float& cost_out);
   bool valid(const RiskMap& map, const Vec2f& a, const Vec2f& b) {
     ++stats_.motion_checks;
     return map.motionValid(a, b);
@@ -239,6 +243,7 @@ class RrtStar {
   // (in progress until nb_exact_).
   std::array<std::uint8_t, kMaxNeighbours> nb_level_{};
   std::array<SegmentIntegral, kMaxNeighbours> nb_int_{};  // partial integrals neighbour -> new
+  SegmentIntegral shortcut_int_{};                        // costBelow's integral
   std::array<std::int8_t, kMaxNeighbours> nb_valid_{};  // 0 unknown, 1 valid, -1 invalid
   std::array<float, kMaxNeighbours> nb_bound_{};   // lower bound of the edge cost (exact once nb_exact_)
   // Parent-choice heap: each entry carries its key, so a sift compares without an indirection.
@@ -246,7 +251,7 @@ class RrtStar {
     float key;
     std::uint16_t item;  // neighbour slot
   };
-  std::array<HeapEntry, kMaxNeighbours> heap_{};
+  std::array<HeapEntry, kMaxNeighbours + 1> heap_{};  // + the sentinel
   std::array<Index, kCapacity> stack_{};
   std::array<Index, kCapacity> chain_{};
   Path candidate_{};
