@@ -162,13 +162,15 @@ void RiskMap::rebuildRiskFloor() {
     }
   }
   const std::uint8_t* const f = risk_floor_.data();
-  for (std::int32_t i = 0; i < k.rows; ++i) {  // bound: rows * cols <= kMaxGridCells
-    const std::int32_t i1 = std::min(i + 1, k.rows - 1);
-    for (std::int32_t j = 0; j < k.cols; ++j) {
-      const std::int32_t j1 = std::min(j + 1, k.cols - 1);
-      risk_floor_min2_[static_cast<std::size_t>(i * k.cols + j)] =
-          std::min(std::min(f[i * k.cols + j], f[i * k.cols + j1]),
-                   std::min(f[i1 * k.cols + j], f[i1 * k.cols + j1]));
+  const std::int32_t stride = k.cols + 2;
+  // Bound: (rows + 2) (cols + 2) <= kCoarseFloorSlots (rows, cols <= kMaxGridSideCells).
+  for (std::int32_t a = -2; a < k.rows; ++a) {
+    const std::int32_t i0 = clampI(a, 0, k.rows - 1), i1 = clampI(a + 1, 0, k.rows - 1);
+    for (std::int32_t b = -2; b < k.cols; ++b) {
+      const std::int32_t j0 = clampI(b, 0, k.cols - 1), j1 = clampI(b + 1, 0, k.cols - 1);
+      risk_floor_min2_[static_cast<std::size_t>((a + 2) * stride + (b + 2))] =
+          std::min(std::min(f[i0 * k.cols + j0], f[i0 * k.cols + j1]),
+                   std::min(f[i1 * k.cols + j0], f[i1 * k.cols + j1]));
     }
   }
 }
@@ -395,13 +397,16 @@ float RiskMap::riskFromClearance(float clearance_m) const {
 namespace {
 // Antiderivative of the risk as a function of clearance u: G(b) - G(a) = integral_a^b risk(u) du.
 // G(u) = u up to the radius (risk 1), then r + (influence / 3) (1 - x^3) with x = 1 - gap /
-// influence clamped to [0, 1] (constant once the risk is 0). Selects and multiplications only:
-// the bounds call it four times per neighbour, and a division or a mispredicted branch costs
-// more than the rest of it.
-inline float riskAntiderivative(float u, float radius_m, float influence_m, float inv_influence) {
-  float x = 1.0f - (u - radius_m) * inv_influence;
-  x = std::min(std::max(x, 0.0f), 1.0f);  // maxss, minss (the nested ?: became a branch)
-  const float beyond = radius_m + (influence_m * (1.0f / 3.0f)) * (1.0f - x * x * x);
+// influence clamped to [0, 1] (constant once the risk is 0). The bounds need four values at a
+// time; written on four lanes, every select is a lane mask (GCC turned the scalar ?: and even
+// std::min / std::max into branches, which mispredict as the clearances vary).
+typedef float V4f __attribute__((vector_size(16)));  // as SampleKernel::V4f
+inline V4f riskAntiderivative4(V4f u, float radius_m, float influence_m, float inv_influence) {
+  const V4f zero = {0.0f, 0.0f, 0.0f, 0.0f}, one = {1.0f, 1.0f, 1.0f, 1.0f};
+  V4f x = 1.0f - (u - radius_m) * inv_influence;
+  x = x < zero ? zero : x;
+  x = x > one ? one : x;
+  const V4f beyond = radius_m + (influence_m * (1.0f / 3.0f)) * (1.0f - x * x * x);
   return u <= radius_m ? u : beyond;
 }
 }  // namespace
@@ -416,9 +421,10 @@ float RiskMap::segmentCostLowerBound(float ca, float cb, float len) const {
   const float infl = params_.influence_m;
   const float inv_infl = inv_influence_;
   // integral_{s0}^{half} risk(c + sqrt2 s) ds = (G(c + sqrt2 half) - G(c + sqrt2 s0)) / sqrt2.
-  auto g = [&](float u) { return riskAntiderivative(u, r, infl, inv_infl); };
-  const float ia = (g(ca + kSqrt2 * half) - g(ca + kSqrt2 * s0)) * kInvSqrt2;
-  const float ib = (g(cb + kSqrt2 * half) - g(cb + kSqrt2 * s0)) * kInvSqrt2;
+  const V4f u = {ca + kSqrt2 * half, ca + kSqrt2 * s0, cb + kSqrt2 * half, cb + kSqrt2 * s0};
+  const V4f g = riskAntiderivative4(u, r, infl, inv_infl);
+  const float ia = (g[0] - g[1]) * kInvSqrt2;
+  const float ib = (g[2] - g[3]) * kInvSqrt2;
   const float risk_part = ia + ib;
   // 0.99: float rounding of the two computations.
   return kBoundShrink * (len + params_.risk_gain * (risk_part > 0.0f ? 0.99f * risk_part : 0.0f));
@@ -657,19 +663,25 @@ float RiskMap::segmentCoarseFloorBound(SegmentIntegral& s, float stop_above) con
   const std::uint8_t* const mins = risk_floor_min2_.data();
   const float ax = s.a_ne.x(), ay = s.a_ne.y(), abx = s.ab_ne.x(), aby = s.ab_ne.y();
   const float inv_n = s.inv_n;
-  // The block is anchored one square back on each axis along which the segment's coordinate
-  // falls (its samples move to lower squares there).
+  // A group's first sample lies in square (t_i - 1, t_j - 1), t = trunc(u + 1) of the point's
+  // cell coordinates u, as squares4 computes it before clamping. Both ends of the segment are in
+  // the box, so every sample point is too (up to a rounding far below a cell): u is in
+  // [-1/2, rows - 1/2], t in [0, rows], and the block anchored at t - 1 - back, which is in
+  // [-2, rows - 1], is stored (rebuildRiskFloor): no clamp. The block is anchored one square
+  // back on each axis along which the segment's coordinate falls (its samples move to lower
+  // squares there).
   const std::int32_t back_i = abx < 0.0f ? 1 : 0, back_j = aby < 0.0f ? 1 : 0;
+  const std::int32_t stride = k.cols + 2;
+  const std::int32_t offset = (1 - back_i) * stride + (1 - back_j);  // (t - 1 - back) + 2
   auto bound = [&](std::uint32_t sum) { return floorSumBound(s, sum); };
-  const SampleKernel::V4i zero = {0, 0, 0, 0};
   // Least floors of the four whole groups starting at samples first, first + g, .. + 3g.
   auto fourGroups = [&](std::int32_t first) __attribute__((always_inline)) {
     const SampleKernel::Points4 p = SampleKernel::samplePoints4(first, g, inv_n, ax, ay, abx, aby);
-    const SampleKernel::Squares4 sq = k.squares4(p.north_m, p.east_m);
-    SampleKernel::V4i bi = sq.i0 - back_i, bj = sq.j0 - back_j;
-    bi = bi < zero ? zero : bi;
-    bj = bj < zero ? zero : bj;
-    const SampleKernel::V4i index = bi * k.cols + bj;
+    const SampleKernel::V4f u = (p.north_m - k.origin_north_m) * k.inv_res - 0.5f;
+    const SampleKernel::V4f w = (p.east_m - k.origin_east_m) * k.inv_res - 0.5f;
+    const SampleKernel::V4i ti = __builtin_convertvector(u + 1.0f, SampleKernel::V4i);
+    const SampleKernel::V4i tj = __builtin_convertvector(w + 1.0f, SampleKernel::V4i);
+    const SampleKernel::V4i index = ti * stride + tj + offset;
     return static_cast<std::uint32_t>(g) *
            (static_cast<std::uint32_t>(mins[index[0]]) + mins[index[1]] + mins[index[2]] +
             mins[index[3]]);
@@ -677,10 +689,12 @@ float RiskMap::segmentCoarseFloorBound(SegmentIntegral& s, float stop_above) con
   // The group starting at sample j (short at the end of the segment).
   auto oneGroup = [&](std::int32_t j) __attribute__((always_inline)) {
     const float t = (static_cast<float>(j) + 0.5f) * inv_n;
-    const SampleKernel::Square sq = k.square(ax + t * abx, ay + t * aby);
-    const std::int32_t bi = std::max(sq.i0 - back_i, 0), bj = std::max(sq.j0 - back_j, 0);
+    const float u = (ax + t * abx - k.origin_north_m) * k.inv_res - 0.5f;
+    const float w = (ay + t * aby - k.origin_east_m) * k.inv_res - 0.5f;
+    const std::int32_t index =
+        static_cast<std::int32_t>(u + 1.0f) * stride + static_cast<std::int32_t>(w + 1.0f) + offset;
     const std::int32_t in_group = s.n - j < g ? s.n - j : g;
-    return static_cast<std::uint32_t>(in_group) * mins[bi * k.cols + bj];
+    return static_cast<std::uint32_t>(in_group) * mins[index];
   };
   constexpr std::int32_t kChunkGroups = 16;  // groups between early-stop checks
   std::uint32_t sum = s.coarse_sum;
@@ -716,12 +730,11 @@ float RiskMap::segmentPartialLowerBound(const SegmentIntegral& s) const {
   const float d0_end = 0.5f * h;
   const float c1 = s.last_clearance_m;
   const float c2 = s.end_clearance_m;
-  auto g = [&](float u) { return riskAntiderivative(u, r, infl, inv_infl); };
-  const float i1 = (g(c1 + kSqrt2 * (d0_last + static_cast<float>(m1) * h)) -
-                    g(c1 + kSqrt2 * d0_last)) * kInvSqrt2;
-  const float i2 = m2 > 0 ? (g(c2 + kSqrt2 * (d0_end + static_cast<float>(m2) * h)) -
-                             g(c2 + kSqrt2 * d0_end)) * kInvSqrt2
-                          : 0.0f;
+  const V4f u = {c1 + kSqrt2 * (d0_last + static_cast<float>(m1) * h), c1 + kSqrt2 * d0_last,
+                 c2 + kSqrt2 * (d0_end + static_cast<float>(m2) * h), c2 + kSqrt2 * d0_end};
+  const V4f g = riskAntiderivative4(u, r, infl, inv_infl);
+  const float i1 = (g[0] - g[1]) * kInvSqrt2;
+  const float i2 = m2 > 0 ? (g[2] - g[3]) * kInvSqrt2 : 0.0f;
   float tail = i1 + i2 > 0.0f ? 0.99f * (i1 + i2) : 0.0f;
   if (s.floor_complete()) {
     // The samples not yet integrated have at least their risk floors.

@@ -282,9 +282,14 @@ class RiskMap {
   // square has at least this risk. Rebuilt by refresh and setParams.
   static constexpr float kRiskFloorScale = 255.0f;
   std::array<std::uint8_t, static_cast<std::size_t>(config::kMaxGridCells)> risk_floor_{};
-  // Per square: the least risk_floor_ of it and its neighbours at +1 row, +1 column and both
-  // (clamped into the grid): the 2 x 2 block anchored there. Rebuilt with risk_floor_.
-  std::array<std::uint8_t, static_cast<std::size_t>(config::kMaxGridCells)> risk_floor_min2_{};
+  // Per 2 x 2 block of squares: the least risk_floor_ of its squares, the block anchored at
+  // square (a, b) covering rows a, a + 1 and columns b, b + 1, each clamped into the grid. Stored
+  // for anchors -2 .. rows - 1 and -2 .. cols - 1, row-major, (cols + 2) per row, at
+  // (a + 2, b + 2): a sample point's unclamped square index then addresses it with no clamp
+  // (segmentCoarseFloorBound). Rebuilt with risk_floor_.
+  static constexpr std::size_t kCoarseFloorSlots =
+      static_cast<std::size_t>(config::kMaxGridCells) + 4 * static_cast<std::size_t>(config::kMaxGridSideCells) + 4;
+  std::array<std::uint8_t, kCoarseFloorSlots> risk_floor_min2_{};
   void rebuildRiskFloor();
   // The segment-cost bound from a sum of floors (in 1/kRiskFloorScale) over s's samples, or over
   // groups of them each counted once per sample: both floor passes' answer. O(1).
