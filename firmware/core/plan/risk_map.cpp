@@ -144,10 +144,12 @@ RiskMapError RiskMap::setParams(const RiskParams& p) {
 
 void RiskMap::rebuildRiskFloor() {
   const SampleKernel k = sampleKernel();
-  for (std::int32_t i = 0; i < k.rows; ++i) {  // bound: rows * cols <= kMaxGridCells
-    const std::int32_t i1 = std::min(i + 1, k.rows - 1);
-    for (std::int32_t j = 0; j < k.cols; ++j) {
-      const std::int32_t j1 = std::min(j + 1, k.cols - 1);
+  const std::int32_t floor_stride = k.cols + 1;
+  // Bound: (rows + 1) (cols + 1) <= kRiskFloorSlots (rows, cols <= kMaxGridSideCells).
+  for (std::int32_t si = -1; si < k.rows; ++si) {
+    const std::int32_t i = si < 0 ? 0 : si, i1 = std::min(i + 1, k.rows - 1);
+    for (std::int32_t sj = -1; sj < k.cols; ++sj) {
+      const std::int32_t j = sj < 0 ? 0 : sj, j1 = std::min(j + 1, k.cols - 1);
       const float d_max = std::max(std::max(dist_m_[static_cast<std::size_t>(i * k.cols + j)],
                                             dist_m_[static_cast<std::size_t>(i * k.cols + j1)]),
                                    std::max(dist_m_[static_cast<std::size_t>(i1 * k.cols + j)],
@@ -157,11 +159,12 @@ void RiskMap::rebuildRiskFloor() {
       // Rounded down, and 1e-3 of a step lower still, so that float rounding of the product can
       // never lift the stored floor above the risk.
       const float q = std::floor(risk * kRiskFloorScale - 1.0e-3f);
-      risk_floor_[static_cast<std::size_t>(i * k.cols + j)] =
+      risk_floor_[static_cast<std::size_t>((si + 1) * floor_stride + (sj + 1))] =
           static_cast<std::uint8_t>(q > 0.0f ? q : 0.0f);
     }
   }
   const std::uint8_t* const f = risk_floor_.data();
+  auto floorOf = [&](std::int32_t i, std::int32_t j) { return f[(i + 1) * floor_stride + j + 1]; };
   const std::int32_t stride = k.cols + 2;
   // Bound: (rows + 2) (cols + 2) <= kCoarseFloorSlots (rows, cols <= kMaxGridSideCells).
   for (std::int32_t a = -2; a < k.rows; ++a) {
@@ -169,8 +172,8 @@ void RiskMap::rebuildRiskFloor() {
     for (std::int32_t b = -2; b < k.cols; ++b) {
       const std::int32_t j0 = clampI(b, 0, k.cols - 1), j1 = clampI(b + 1, 0, k.cols - 1);
       risk_floor_min2_[static_cast<std::size_t>((a + 2) * stride + (b + 2))] =
-          std::min(std::min(f[i0 * k.cols + j0], f[i0 * k.cols + j1]),
-                   std::min(f[i1 * k.cols + j0], f[i1 * k.cols + j1]));
+          std::min(std::min(floorOf(i0, j0), floorOf(i0, j1)),
+                   std::min(floorOf(i1, j0), floorOf(i1, j1)));
     }
   }
 }
@@ -529,7 +532,9 @@ float RiskMap::segmentCost(const Vec2f& a_ne, const Vec2f& b_ne) const {
   if (!ready_) return (b_ne - a_ne).norm() * (1.0f + params_.risk_gain);
   SegmentIntegral s;
   beginSegment(s, a_ne, b_ne, 0.0f, 0.0f);
-  (void)advanceSegment(s, kMaxCostSamples);  // all samples: always completes
+  // All samples (always completes); the floors of the samples only serve the partial bound, so
+  // a whole integral, OMPL's motion cost in uvp-plancheck among them, skips them.
+  (void)advanceSamples<false>(s, kMaxCostSamples);
   return segmentValue(s);
 }
 
@@ -565,6 +570,11 @@ void RiskMap::beginSegment(SegmentIntegral& s, const Vec2f& a_ne, const Vec2f& b
 }
 
 bool RiskMap::advanceSegment(SegmentIntegral& s, std::int32_t max_samples) const {
+  return advanceSamples<true>(s, max_samples);
+}
+
+template <bool kTrackFloors>
+bool RiskMap::advanceSamples(SegmentIntegral& s, std::int32_t max_samples) const {
   const std::int32_t stop = (s.n - s.i) < max_samples ? s.n : s.i + max_samples;
   if (s.inside) {
     // Both ends in the (convex) box: every sample is, up to float rounding at the edge, which
@@ -583,7 +593,7 @@ bool RiskMap::advanceSegment(SegmentIntegral& s, std::int32_t max_samples) const
       const SampleKernel::Square sq = k.square(ax + t * abx, ay + t * aby);
       last_clearance = k.clearanceM(sq);
       risk_sum += k.riskFromClearance(last_clearance);
-      floor_before += floors[sq.i0 * k.cols + sq.j0];
+      if constexpr (kTrackFloors) floor_before += floors[(sq.i0 + 1) * (k.cols + 1) + sq.j0 + 1];
     }
     if (stop > s.i) {
       s.i = stop;
@@ -628,21 +638,28 @@ float RiskMap::segmentFloorBound(SegmentIntegral& s, float stop_above) const {
   constexpr std::int32_t kChunk = 32;  // samples between early-stop checks
   std::uint32_t floor_sum = s.floor_sum;
   std::int32_t i = s.floor_i;
-  // Four samples at a time, then the rest one by one; the sample points and squares are
-  // advanceSegment's (SampleKernel::samplePoints4 and squares4 are square() lane by lane).
+  // Four samples at a time, then the rest one by one; the sample points and their truncated
+  // coordinates t are advanceSegment's (samplePoints4 and square() compute them lane by lane
+  // alike), and t addresses the floor with no clamp: both ends of the segment are in the box,
+  // so t is in [0, rows] x [0, cols] (see risk_floor_).
+  const std::int32_t floor_stride = k.cols + 1;
   while (i < s.n && !(bound(floor_sum) > stop_above)) {  // bound: n <= kMaxCostSamples
     const std::int32_t last = i + kChunk < s.n ? i + kChunk : s.n;
     for (; i + 4 <= last; i += 4) {
       const SampleKernel::Points4 p = SampleKernel::samplePoints4(i, 1, inv_n, ax, ay, abx, aby);
-      const SampleKernel::Squares4 sq = k.squares4(p.north_m, p.east_m);
-      const SampleKernel::V4i index = sq.i0 * k.cols + sq.j0;
+      const SampleKernel::V4f u = (p.north_m - k.origin_north_m) * k.inv_res - 0.5f;
+      const SampleKernel::V4f w = (p.east_m - k.origin_east_m) * k.inv_res - 0.5f;
+      const SampleKernel::V4i index = __builtin_convertvector(u + 1.0f, SampleKernel::V4i) * floor_stride +
+                                      __builtin_convertvector(w + 1.0f, SampleKernel::V4i);
       floor_sum += static_cast<std::uint32_t>(floors[index[0]]) + floors[index[1]] +
                    floors[index[2]] + floors[index[3]];
     }
     for (; i < last; ++i) {
       const float t = (static_cast<float>(i) + 0.5f) * inv_n;
-      const SampleKernel::Square sq = k.square(ax + t * abx, ay + t * aby);
-      floor_sum += floors[sq.i0 * k.cols + sq.j0];
+      const float u = (ax + t * abx - k.origin_north_m) * k.inv_res - 0.5f;
+      const float w = (ay + t * aby - k.origin_east_m) * k.inv_res - 0.5f;
+      floor_sum += floors[static_cast<std::int32_t>(u + 1.0f) * floor_stride +
+                          static_cast<std::int32_t>(w + 1.0f)];
     }
   }
   s.floor_sum = floor_sum;

@@ -277,11 +277,16 @@ class RiskMap {
   std::uint32_t revision_ = 0;
   // Per cell: distance from its centre to the nearest obstacle cell centre [m] (kFarM if none).
   std::array<float, static_cast<std::size_t>(config::kMaxGridCells)> dist_m_{};
-  // Per interpolation square (indexed by its lower-left centre, like dist_m_): the risk at the
-  // largest of its four centre distances, in 1/kRiskFloorScale, rounded down. Every point of the
-  // square has at least this risk. Rebuilt by refresh and setParams.
+  // Per interpolation square (by its lower-left centre (i, j)): the risk at the largest of its
+  // four centre distances, in 1/kRiskFloorScale, rounded down. Every point of the square has at
+  // least this risk. Stored for i in -1 .. rows - 1 and j in -1 .. cols - 1, row-major, (cols +
+  // 1) per row, at (i + 1, j + 1), a square below the grid holding its clamped square's floor:
+  // a sample point's truncated coordinate t = i + 1 (SampleKernel::square before its clamp)
+  // addresses it directly. Rebuilt by refresh and setParams.
   static constexpr float kRiskFloorScale = 255.0f;
-  std::array<std::uint8_t, static_cast<std::size_t>(config::kMaxGridCells)> risk_floor_{};
+  static constexpr std::size_t kRiskFloorSlots =
+      static_cast<std::size_t>(config::kMaxGridCells) + 2 * static_cast<std::size_t>(config::kMaxGridSideCells) + 1;
+  std::array<std::uint8_t, kRiskFloorSlots> risk_floor_{};
   // Per 2 x 2 block of squares: the least risk_floor_ of its squares, the block anchored at
   // square (a, b) covering rows a, a + 1 and columns b, b + 1, each clamped into the grid. Stored
   // for anchors -2 .. rows - 1 and -2 .. cols - 1, row-major, (cols + 2) per row, at
@@ -291,6 +296,10 @@ class RiskMap {
       static_cast<std::size_t>(config::kMaxGridCells) + 4 * static_cast<std::size_t>(config::kMaxGridSideCells) + 4;
   std::array<std::uint8_t, kCoarseFloorSlots> risk_floor_min2_{};
   void rebuildRiskFloor();
+  // advanceSegment; with kTrackFloors false the floors of the samples are not summed
+  // (floor_before_i is then left as it was), for segmentCost.
+  template <bool kTrackFloors>
+  bool advanceSamples(SegmentIntegral& s, std::int32_t max_samples) const;
   // The segment-cost bound from a sum of floors (in 1/kRiskFloorScale) over s's samples, or over
   // groups of them each counted once per sample: both floor passes' answer. O(1).
   float floorSumBound(const SegmentIntegral& s, std::uint32_t floor_sum) const;
