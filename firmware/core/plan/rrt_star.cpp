@@ -96,8 +96,9 @@ void RrtStar::resetTree(const RiskMap& map) {
 }
 
 std::int32_t RrtStar::bucketOf(const Vec2f& p) const {
-  std::int32_t bn = static_cast<std::int32_t>(std::floor((p.x() - origin_ne_.x()) / bucket_m_));
-  std::int32_t be = static_cast<std::int32_t>(std::floor((p.y() - origin_ne_.y()) / bucket_m_));
+  // Truncation, not floor: the two differ only below 0, which the clamp maps to 0 either way.
+  std::int32_t bn = static_cast<std::int32_t>((p.x() - origin_ne_.x()) / bucket_m_);
+  std::int32_t be = static_cast<std::int32_t>((p.y() - origin_ne_.y()) / bucket_m_);
   bn = bn < 0 ? 0 : (bn >= buckets_north_ ? buckets_north_ - 1 : bn);
   be = be < 0 ? 0 : (be >= buckets_east_ ? buckets_east_ - 1 : be);
   return bn * kBucketSide + be;
