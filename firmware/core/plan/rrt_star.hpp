@@ -99,7 +99,7 @@ class RrtStar {
   static constexpr std::size_t kKnnBins = 64;          // k-NN selection: distance bins
   static constexpr std::size_t kShortcutWindow = 16;    // waypoints looked ahead per shortcut
   static constexpr float kFloorMinLengthCells = 8.0f;   // risk floors only on longer segments
-  static constexpr std::int32_t kIntegralChunk = 8;     // exact integral: samples per bound update
+  static constexpr std::int32_t kIntegralChunk = 16;     // exact integral: samples per bound update
 
   // Validates and adopts parameters (bad_params and no change otherwise). Takes effect at the
   // next start(). O(1).
