@@ -287,10 +287,11 @@ std::size_t RrtStar::nearestK(const Vec2f& q, std::size_t k) {
     if (count >= k) break;
     r2 *= 2.0f;
   }
-  if (count < k) {  // cannot happen (see above); be defined anyway: every node
+  if (count < k) {  // cannot happen (see above); be defined anyway: every node, r2 their farthest
     for (std::size_t i = 0; i < node_count_; ++i) {
       cand_idx_[i] = static_cast<Index>(i);
       cand_d2_[i] = (pos_[i] - q).squaredNorm();
+      r2 = cand_d2_[i] > r2 ? cand_d2_[i] : r2;
     }
     count = node_count_;
   }
@@ -300,16 +301,17 @@ std::size_t RrtStar::nearestK(const Vec2f& q, std::size_t k) {
   // bin only the missing few are chosen, by quickselect. The passes over the candidates have
   // no branch that depends on a distance (a quickselect over all of them mispredicts about
   // every other comparison).
-  std::array<std::uint16_t, kKnnBins> bins{};
+  // Bin kKnnBins holds the distances equal to r2 (d2 <= r2 for every candidate).
+  std::array<std::uint16_t, kKnnBins + 1> bins{};
   const float bin_scale = static_cast<float>(kKnnBins) / r2;
-  auto binOf = [&](float d2) {
-    const std::int32_t b = static_cast<std::int32_t>(d2 * bin_scale);  // monotone in d2
-    return b < static_cast<std::int32_t>(kKnnBins) ? b : static_cast<std::int32_t>(kKnnBins) - 1;
-  };
-  for (std::size_t i = 0; i < count; ++i) ++bins[static_cast<std::size_t>(binOf(cand_d2_[i]))];
+  for (std::size_t i = 0; i < count; ++i) {
+    const std::uint8_t b = static_cast<std::uint8_t>(cand_d2_[i] * bin_scale);  // monotone in d2
+    cand_bin_[i] = b;
+    ++bins[b];
+  }
   std::int32_t kth_bin = 0;
   std::size_t below = 0;  // candidates in the bins before kth_bin (< k)
-  for (std::size_t b = 0; b < kKnnBins; ++b) {
+  for (std::size_t b = 0; b <= kKnnBins; ++b) {
     if (below + bins[b] >= k) {
       kth_bin = static_cast<std::int32_t>(b);
       break;
@@ -320,7 +322,7 @@ std::size_t RrtStar::nearestK(const Vec2f& q, std::size_t k) {
   // the candidate arrays (written at or before the slot read, so nothing unread is lost).
   std::size_t taken = 0, tied = 0;
   for (std::size_t i = 0; i < count; ++i) {
-    const std::int32_t b = binOf(cand_d2_[i]);
+    const std::int32_t b = cand_bin_[i];
     const Index idx = cand_idx_[i];
     const float d2 = cand_d2_[i];
     nb_idx_[taken] = idx;  // taken <= below < k: always a slot of the result

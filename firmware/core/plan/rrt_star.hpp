@@ -227,6 +227,7 @@ class RrtStar {
   // k-NN candidates (within the search radius; all nodes at most).
   std::array<Index, kCapacity> cand_idx_{};
   std::array<float, kCapacity> cand_d2_{};
+  std::array<std::uint8_t, kCapacity> cand_bin_{};  // nearestK: each candidate's distance bin
   Index goal_node_ = kNone;
   float extracted_goal_cost_ = 0.0f;  // tree goal cost at the last extraction
 
