@@ -624,7 +624,8 @@ float RiskMap::segmentValue(const SegmentIntegral& s) const {
 
 float RiskMap::floorSumBound(const SegmentIntegral& s, std::uint32_t floor_sum) const {
   // 0.99 and kBoundShrink as for the other bounds: float rounding of the exact sum.
-  const float scale = params_.risk_gain * 0.99f * (s.length_m * s.inv_n) / kRiskFloorScale;
+  // (0.99 / kRiskFloorScale) folded into one constant: a multiplication, not a division.
+  const float scale = params_.risk_gain * (s.length_m * s.inv_n) * (0.99f / kRiskFloorScale);
   return kBoundShrink * (s.length_m + scale * static_cast<float>(floor_sum));
 }
 
@@ -755,7 +756,7 @@ float RiskMap::segmentPartialLowerBound(const SegmentIntegral& s) const {
   float tail = i1 + i2 > 0.0f ? 0.99f * (i1 + i2) : 0.0f;
   if (s.floor_complete()) {
     // The samples not yet integrated have at least their risk floors.
-    const float floor_tail = 0.99f * (s.length_m * s.inv_n) / kRiskFloorScale *
+    const float floor_tail = (s.length_m * s.inv_n) * (0.99f / kRiskFloorScale) *
                              static_cast<float>(s.floor_sum - s.floor_before_i);
     if (floor_tail > tail) tail = floor_tail;
   }

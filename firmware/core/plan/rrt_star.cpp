@@ -466,6 +466,7 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
   for (std::size_t i = 0; i < m; ++i) {
     const std::size_t node = static_cast<std::size_t>(nb_idx_[i]);
     const float len = std::sqrt(nb_d2_[i]);
+    nb_len_[i] = len;
     nb_valid_[i] = (nb_idx_[i] == near) ? 1 : 0;
     if (map.segmentRiskFree(clear_[node], clear_new, len)) {
       nb_inc_[i] = len;  // == segmentCost bit for bit: all risk samples are 0
@@ -496,7 +497,7 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
     const std::size_t node = static_cast<std::size_t>(nb_idx_[i]);
     if (nb_level_[i] == 0) {
       nb_level_[i] = 1;
-      nb_bound_[i] = map.segmentCostLowerBound(clear_[node], clear_new, std::sqrt(nb_d2_[i]));
+      nb_bound_[i] = map.segmentCostLowerBound(clear_[node], clear_new, nb_len_[i]);
       if (nb_bound_[i] > until) return;
     }
     if (nb_level_[i] == 1) {

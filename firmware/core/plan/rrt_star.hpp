@@ -238,6 +238,7 @@ class RrtStar {
   // Scratch (per iteration / per extraction).
   std::array<Index, kMaxNeighbours> nb_idx_{};
   std::array<float, kMaxNeighbours> nb_d2_{};
+  std::array<float, kMaxNeighbours> nb_len_{};  // sqrt(nb_d2_), once per iteration
   std::array<float, kMaxNeighbours> nb_inc_{};     // exact edge cost once nb_exact_
   std::array<bool, kMaxNeighbours> nb_exact_{};
   // 0: key uses cost >= length; 1: end-clearance bound; 2: risk floors; 3: exact integral
