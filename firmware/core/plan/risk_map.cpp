@@ -349,23 +349,18 @@ __attribute__((always_inline)) inline RiskMap::SampleKernel::Square RiskMap::Sam
   return sq;
 }
 
-__attribute__((always_inline)) inline RiskMap::SampleKernel::Squares4 RiskMap::SampleKernel::squares4(
-    V4f north_m, V4f east_m) const {
+__attribute__((always_inline)) inline std::int32_t RiskMap::SampleKernel::squareSlot(
+    float north_m, float east_m, std::int32_t stride) const {
+  const float u = (north_m - origin_north_m) * inv_res - 0.5f;
+  const float w = (east_m - origin_east_m) * inv_res - 0.5f;
+  return static_cast<std::int32_t>(u + 1.0f) * stride + static_cast<std::int32_t>(w + 1.0f);
+}
+
+__attribute__((always_inline)) inline RiskMap::SampleKernel::V4i RiskMap::SampleKernel::squareSlots4(
+    V4f north_m, V4f east_m, std::int32_t stride) const {
   const V4f u = (north_m - origin_north_m) * inv_res - 0.5f;
   const V4f w = (east_m - origin_east_m) * inv_res - 0.5f;
-  const V4f zero = {0.0f, 0.0f, 0.0f, 0.0f};
-  Squares4 sq;
-  sq.i0 = __builtin_convertvector(u + 1.0f, V4i) - 1;
-  sq.j0 = __builtin_convertvector(w + 1.0f, V4i) - 1;
-  sq.i0 = sq.i0 < 0 ? 0 : sq.i0;
-  sq.i0 = sq.i0 > rows - 1 ? rows - 1 : sq.i0;
-  sq.j0 = sq.j0 < 0 ? 0 : sq.j0;
-  sq.j0 = sq.j0 > cols - 1 ? cols - 1 : sq.j0;
-  const V4f fu = u - __builtin_convertvector(sq.i0, V4f);
-  const V4f fw = w - __builtin_convertvector(sq.j0, V4f);
-  sq.fu = fu < zero ? zero : fu;  // std::max(fu, 0): fu unless fu < 0
-  sq.fw = fw < zero ? zero : fw;
-  return sq;
+  return __builtin_convertvector(u + 1.0f, V4i) * stride + __builtin_convertvector(w + 1.0f, V4i);
 }
 
 __attribute__((always_inline)) inline RiskMap::SampleKernel::Points4 RiskMap::SampleKernel::samplePoints4(
@@ -648,19 +643,13 @@ float RiskMap::segmentFloorBound(SegmentIntegral& s, float stop_above) const {
     const std::int32_t last = i + kChunk < s.n ? i + kChunk : s.n;
     for (; i + 4 <= last; i += 4) {
       const SampleKernel::Points4 p = SampleKernel::samplePoints4(i, 1, inv_n, ax, ay, abx, aby);
-      const SampleKernel::V4f u = (p.north_m - k.origin_north_m) * k.inv_res - 0.5f;
-      const SampleKernel::V4f w = (p.east_m - k.origin_east_m) * k.inv_res - 0.5f;
-      const SampleKernel::V4i index = __builtin_convertvector(u + 1.0f, SampleKernel::V4i) * floor_stride +
-                                      __builtin_convertvector(w + 1.0f, SampleKernel::V4i);
+      const SampleKernel::V4i index = k.squareSlots4(p.north_m, p.east_m, floor_stride);
       floor_sum += static_cast<std::uint32_t>(floors[index[0]]) + floors[index[1]] +
                    floors[index[2]] + floors[index[3]];
     }
     for (; i < last; ++i) {
       const float t = (static_cast<float>(i) + 0.5f) * inv_n;
-      const float u = (ax + t * abx - k.origin_north_m) * k.inv_res - 0.5f;
-      const float w = (ay + t * aby - k.origin_east_m) * k.inv_res - 0.5f;
-      floor_sum += floors[static_cast<std::int32_t>(u + 1.0f) * floor_stride +
-                          static_cast<std::int32_t>(w + 1.0f)];
+      floor_sum += floors[k.squareSlot(ax + t * abx, ay + t * aby, floor_stride)];
     }
   }
   s.floor_sum = floor_sum;
@@ -682,8 +671,8 @@ float RiskMap::segmentCoarseFloorBound(SegmentIntegral& s, float stop_above) con
   const float ax = s.a_ne.x(), ay = s.a_ne.y(), abx = s.ab_ne.x(), aby = s.ab_ne.y();
   const float inv_n = s.inv_n;
   // A group's first sample lies in square (t_i - 1, t_j - 1), t = trunc(u + 1) of the point's
-  // cell coordinates u, as squares4 computes it before clamping. Both ends of the segment are in
-  // the box, so every sample point is too (up to a rounding far below a cell): u is in
+  // cell coordinates u, as square() computes it before clamping. Both ends of the segment are
+  // in the box, so every sample point is too (up to a rounding far below a cell): u is in
   // [-1/2, rows - 1/2], t in [0, rows], and the block anchored at t - 1 - back, which is in
   // [-2, rows - 1], is stored (rebuildRiskFloor): no clamp. The block is anchored one square
   // back on each axis along which the segment's coordinate falls (its samples move to lower
@@ -695,11 +684,7 @@ float RiskMap::segmentCoarseFloorBound(SegmentIntegral& s, float stop_above) con
   // Least floors of the four whole groups starting at samples first, first + g, .. + 3g.
   auto fourGroups = [&](std::int32_t first) __attribute__((always_inline)) {
     const SampleKernel::Points4 p = SampleKernel::samplePoints4(first, g, inv_n, ax, ay, abx, aby);
-    const SampleKernel::V4f u = (p.north_m - k.origin_north_m) * k.inv_res - 0.5f;
-    const SampleKernel::V4f w = (p.east_m - k.origin_east_m) * k.inv_res - 0.5f;
-    const SampleKernel::V4i ti = __builtin_convertvector(u + 1.0f, SampleKernel::V4i);
-    const SampleKernel::V4i tj = __builtin_convertvector(w + 1.0f, SampleKernel::V4i);
-    const SampleKernel::V4i index = ti * stride + tj + offset;
+    const SampleKernel::V4i index = k.squareSlots4(p.north_m, p.east_m, stride) + offset;
     return static_cast<std::uint32_t>(g) *
            (static_cast<std::uint32_t>(mins[index[0]]) + mins[index[1]] + mins[index[2]] +
             mins[index[3]]);
@@ -707,10 +692,7 @@ float RiskMap::segmentCoarseFloorBound(SegmentIntegral& s, float stop_above) con
   // The group starting at sample j (short at the end of the segment).
   auto oneGroup = [&](std::int32_t j) __attribute__((always_inline)) {
     const float t = (static_cast<float>(j) + 0.5f) * inv_n;
-    const float u = (ax + t * abx - k.origin_north_m) * k.inv_res - 0.5f;
-    const float w = (ay + t * aby - k.origin_east_m) * k.inv_res - 0.5f;
-    const std::int32_t index =
-        static_cast<std::int32_t>(u + 1.0f) * stride + static_cast<std::int32_t>(w + 1.0f) + offset;
+    const std::int32_t index = k.squareSlot(ax + t * abx, ay + t * aby, stride) + offset;
     const std::int32_t in_group = s.n - j < g ? s.n - j : g;
     return static_cast<std::uint32_t>(in_group) * mins[index];
   };

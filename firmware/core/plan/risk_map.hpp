@@ -225,15 +225,16 @@ class RiskMap {
       float fu, fw;
     };
     Square square(float north_m, float east_m) const;
-    // The same for four points at once (GCC vector extensions: SSE2 on x86-64, NEON on
-    // aarch64), lane by lane the same operations, so the same squares and values.
+    // Four points at once (GCC vector extensions: SSE2 on x86-64, NEON on aarch64).
     typedef float V4f __attribute__((vector_size(16)));
     typedef std::int32_t V4i __attribute__((vector_size(16)));
-    struct Squares4 {
-      V4i i0, j0;
-      V4f fu, fw;
-    };
-    Squares4 squares4(V4f north_m, V4f east_m) const;
+    // The slot of a point's square in a table padded by one row and column below the grid
+    // (risk_floor_ with stride cols + 1; the coarse table adds its own offset): t_i * stride +
+    // t_j, t = trunc(u + 1) of the point's cell coordinates u, square() before its clamp, with
+    // the same operations. For a point of the box t is in [0, rows] x [0, cols]. The four-lane
+    // form computes each lane as the scalar one does.
+    std::int32_t squareSlot(float north_m, float east_m, std::int32_t stride) const;
+    V4i squareSlots4(V4f north_m, V4f east_m, std::int32_t stride) const;
     // Sample points first, first + stride, first + 2 stride, first + 3 stride of a segment from
     // a along ab, at (j + 1/2) / n as SegmentIntegral defines them.
     struct Points4 {
@@ -285,7 +286,8 @@ class RiskMap {
   // addresses it directly. Rebuilt by refresh and setParams.
   static constexpr float kRiskFloorScale = 255.0f;
   static constexpr std::size_t kRiskFloorSlots =
-      static_cast<std::size_t>(config::kMaxGridCells) + 2 * static_cast<std::size_t>(config::kMaxGridSideCells) + 1;
+      static_cast<std::size_t>(config::kMaxGridCells) +
+      2 * static_cast<std::size_t>(config::kMaxGridSideCells) + 1;
   std::array<std::uint8_t, kRiskFloorSlots> risk_floor_{};
   // Per 2 x 2 block of squares: the least risk_floor_ of its squares, the block anchored at
   // square (a, b) covering rows a, a + 1 and columns b, b + 1, each clamped into the grid. Stored
@@ -293,7 +295,8 @@ class RiskMap {
   // (a + 2, b + 2): a sample point's unclamped square index then addresses it with no clamp
   // (segmentCoarseFloorBound). Rebuilt with risk_floor_.
   static constexpr std::size_t kCoarseFloorSlots =
-      static_cast<std::size_t>(config::kMaxGridCells) + 4 * static_cast<std::size_t>(config::kMaxGridSideCells) + 4;
+      static_cast<std::size_t>(config::kMaxGridCells) +
+      4 * static_cast<std::size_t>(config::kMaxGridSideCells) + 4;
   std::array<std::uint8_t, kCoarseFloorSlots> risk_floor_min2_{};
   void rebuildRiskFloor();
   // advanceSegment; with kTrackFloors false the floors of the samples are not summed

@@ -96,10 +96,10 @@ class RrtStar {
   static constexpr std::size_t kMaxNeighbours = 400;
   static constexpr std::int32_t kBucketSide = 32;       // buckets per side of the box
   static constexpr std::size_t kIndexTail = 64;         // unsorted newest nodes before a re-sort
-  static constexpr std::size_t kKnnBins = 64;          // k-NN selection: distance bins
+  static constexpr std::size_t kKnnBins = 64;           // k-NN selection: distance bins
   static constexpr std::size_t kShortcutWindow = 16;    // waypoints looked ahead per shortcut
   static constexpr float kFloorMinLengthCells = 8.0f;   // risk floors only on longer segments
-  static constexpr std::int32_t kIntegralChunk = 16;     // exact integral: samples per bound update
+  static constexpr std::int32_t kIntegralChunk = 16;    // exact integral: samples per bound update
 
   // Validates and adopts parameters (bad_params and no change otherwise). Takes effect at the
   // next start(). O(1).
