@@ -895,4 +895,13 @@ bool RrtStar::nearestKExact(const Vec2f& q, std::size_t k) {
   return true;
 }
 
+bool RrtStar::costBelowExact(const RiskMap& map, std::size_t a, std::size_t b, float limit) {
+  if (a >= node_count_ || b >= node_count_) return false;
+  const float exact = map.segmentCost(pos_[a], pos_[b]);
+  float cost = 0.0f;
+  const bool below = costBelow(map, a, b, limit, cost);
+  if (below != (exact < limit)) return false;
+  return !below || cost == exact;
+}
+
 }  // namespace uvp

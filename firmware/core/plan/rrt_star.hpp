@@ -134,6 +134,8 @@ class RrtStar {
   // Cost of bestPath() (+infinity without solution).
   float bestCost() const;
   std::size_t nodeCount() const { return node_count_; }
+  // Position of node i, i < nodeCount() (node 0 is the start).
+  const Vec2f& nodePosition(std::size_t i) const { return pos_[i]; }
   bool poolFull() const { return node_count_ >= kCapacity; }
   std::uint64_t iterationsDone() const { return iterations_done_; }
   // Times a solution could not be stored because it had more than kMaxPathPoints waypoints.
@@ -150,6 +152,11 @@ class RrtStar {
   // of every node: min(k, nodes) distinct nodes with their true squared distances, and no node
   // left out closer than one taken. Uses the neighbour scratch: not during iterate(). O(nodes).
   bool nearestKExact(const Vec2f& q, std::size_t k);
+  // Test support: the shortcut's bounded cost test (costBelow) for the segment between nodes a
+  // and b against `limit`, checked against the exact segmentCost: true when it answers "below"
+  // exactly when segmentCost < limit, and then with segmentCost's value, bit for bit. False
+  // for a node index out of range. O(segment length).
+  bool costBelowExact(const RiskMap& map, std::size_t a, std::size_t b, float limit);
 
  private:
   using Index = std::int32_t;

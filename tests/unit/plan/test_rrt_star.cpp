@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "firmware/core/plan/rrt_star.hpp"
@@ -263,6 +264,43 @@ TEST_CASE("PLAN-18 bound pruning makes the same choices as evaluating every neig
   }
   REQUIRE(g_rrt.setParams(RrtParams{}) == RrtStatus::ok);
   REQUIRE(g_rrt2.setParams(RrtParams{}) == RrtStatus::ok);
+}
+
+TEST_CASE("PLAN-22 the shortcut's bounded cost test answers as the exact cost does",
+          "[plan][rrt][PLAN-22]") {
+  // costBelow settles a shortcut candidate by the first bound that reaches the run's cost and
+  // integrates the rest: its answer must be the exact one, and its cost segmentCost's own, at
+  // limits just below, at and just above the exact cost and far from it, on segments that
+  // cross the walls (every bound level gets to decide some).
+  wallWorld();
+  REQUIRE(g_rrt.setParams(RrtParams{}) == RrtStatus::ok);
+  g_rrt.forgetSolution();
+  REQUIRE(g_rrt.start(g_risk, kStart, kGoal, 9u) == RrtStatus::ok);
+  for (int i = 0; i < 20; ++i) (void)g_rrt.iterate(g_risk, 100);
+  const std::size_t n = g_rrt.nodeCount();
+  REQUIRE(n > 1000);
+  std::uint32_t lcg = 777u;
+  auto pick = [&lcg, n]() {
+    lcg = lcg * 1664525u + 1013904223u;
+    return static_cast<std::size_t>(lcg >> 8) % n;
+  };
+  int checked = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const std::size_t a = pick(), b = pick();
+    const float exact = g_risk.segmentCost(g_rrt.nodePosition(a), g_rrt.nodePosition(b));
+    const float length = (g_rrt.nodePosition(b) - g_rrt.nodePosition(a)).norm();
+    const float limits[] = {exact, std::nextafter(exact, 0.0f),
+                            std::nextafter(exact, std::numeric_limits<float>::infinity()),
+                            0.999f * exact, 1.001f * exact, 0.9f * exact, 1.5f * exact, length,
+                            0.5f * (length + exact)};
+    for (float limit : limits) {
+      INFO("nodes " << a << ", " << b << ", exact " << exact << ", limit " << limit);
+      REQUIRE(g_rrt.costBelowExact(g_risk, a, b, limit));
+      ++checked;
+    }
+  }
+  REQUIRE(checked == 3600);
+  REQUIRE_FALSE(g_rrt.costBelowExact(g_risk, n, 0, 1.0f));  // index out of range
 }
 
 TEST_CASE("PLAN-21 the k-nearest search returns exactly the k nearest nodes", "[plan][rrt][PLAN-21]") {
