@@ -55,13 +55,6 @@ GridConfigError GridGeometry::make(const Vec2f& origin_ne, const Vec2f& size_ne,
   return GridConfigError::ok;
 }
 
-bool GridGeometry::contains(const Vec2f& p_ne) const {
-  if (!isFinite(p_ne)) return false;
-  const Vec2f d = p_ne - origin_ne;
-  const Vec2f s = sizeM();
-  return d.x() >= 0.0f && d.y() >= 0.0f && d.x() < s.x() && d.y() < s.y();
-}
-
 namespace {
 // floor() to int32, saturating far outside any grid so that a wild point cannot overflow.
 std::int32_t floorToCell(float cells) {

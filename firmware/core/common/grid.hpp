@@ -78,7 +78,16 @@ struct GridGeometry {
   bool inBounds(const CellCoord& c) const {
     return c.north >= 0 && c.east >= 0 && c.north < cells_north && c.east < cells_east;
   }
-  bool contains(const Vec2f& p_ne) const;  // inside the box (false for non-finite points)
+  // Inside the box; false for non-finite points: a NaN fails every comparison below and an
+  // infinity one of them, so no separate finiteness test (inline: the planner asks it for both
+  // ends of every segment integral).
+  bool contains(const Vec2f& p_ne) const {
+    const float d_north_m = p_ne.x() - origin_ne.x();
+    const float d_east_m = p_ne.y() - origin_ne.y();
+    return d_north_m >= 0.0f && d_east_m >= 0.0f &&
+           d_north_m < static_cast<float>(cells_north) * resolution_m &&
+           d_east_m < static_cast<float>(cells_east) * resolution_m;
+  }
   // Cell holding p; may be out of bounds (check inBounds). Saturates for wild or NaN input.
   CellCoord cellOf(const Vec2f& p_ne) const;
   Vec2f centreOf(const CellCoord& c) const {

@@ -556,10 +556,17 @@ void RiskMap::beginSegment(SegmentIntegral& s, const Vec2f& a_ne, const Vec2f& b
     return;
   }
   const float half_cell = 0.5f * geometry_.resolution_m;
-  float n_f = std::ceil(s.length_m / half_cell);
-  if (n_f < 1.0f) n_f = 1.0f;
-  if (n_f > static_cast<float>(kMaxCostSamples)) n_f = static_cast<float>(kMaxCostSamples);
-  s.n = static_cast<std::int32_t>(n_f);
+  // n = ceil(length / half_cell) clamped to [1, kMaxCostSamples], by truncation and one compare
+  // (std::ceil is a call or a long sequence on the baseline x86-64 instruction set). The clamp
+  // comes first, so the conversion never overflows (length may be huge, never NaN here).
+  const float max_n = static_cast<float>(kMaxCostSamples);
+  const float cells = s.length_m / half_cell;
+  const float capped = cells < max_n ? cells : max_n;
+  std::int32_t n = static_cast<std::int32_t>(capped);  // capped > 0: truncation is floor
+  n += static_cast<float>(n) < capped ? 1 : 0;
+  n = n < 1 ? 1 : n;
+  const float n_f = static_cast<float>(n);
+  s.n = n;
   s.inv_n = 1.0f / n_f;
   s.h_m = s.length_m * s.inv_n;
 }
@@ -661,11 +668,13 @@ float RiskMap::segmentCoarseFloorBound(SegmentIntegral& s, float stop_above) con
   if (s.n <= 0 || !s.inside) return kBoundShrink * s.length_m;
   if (s.coarse_group == 0) {
     // The span of a group, (group - 1) h, must stay below one cell with a margin for the float
-    // rounding of the sample points (about 1e-5 cell).
+    // rounding of the sample points (about 1e-5 cell): 3 if 2h fits, else 2 if h fits, else 1
+    // (sums of comparisons: a chain of ?: compiled to branches that mispredicted).
     const float h_cells = s.h_m * inv_res_;
-    s.coarse_group = 2.0f * h_cells <= 0.999f ? 3 : (h_cells <= 0.999f ? 2 : 1);
+    s.coarse_group = 1 + (h_cells <= 0.999f ? 1 : 0) + (2.0f * h_cells <= 0.999f ? 1 : 0);
   }
   const std::int32_t g = s.coarse_group;
+  const std::int32_t n = s.n;
   const SampleKernel k = sampleKernel();
   const std::uint8_t* const mins = risk_floor_min2_.data();
   const float ax = s.a_ne.x(), ay = s.a_ne.y(), abx = s.ab_ne.x(), aby = s.ab_ne.y();
@@ -681,32 +690,51 @@ float RiskMap::segmentCoarseFloorBound(SegmentIntegral& s, float stop_above) con
   const std::int32_t stride = k.cols + 2;
   const std::int32_t offset = (1 - back_i) * stride + (1 - back_j);  // (t - 1 - back) + 2
   auto bound = [&](std::uint32_t sum) { return floorSumBound(s, sum); };
-  // Least floors of the four whole groups starting at samples first, first + g, .. + 3g.
-  auto fourGroups = [&](std::int32_t first) __attribute__((always_inline)) {
+  // Slots of the blocks of the four groups starting at samples first, first + g, .. + 3g.
+  auto fourSlots = [&](std::int32_t first) __attribute__((always_inline)) {
     const SampleKernel::Points4 p = SampleKernel::samplePoints4(first, g, inv_n, ax, ay, abx, aby);
-    const SampleKernel::V4i index = k.squareSlots4(p.north_m, p.east_m, stride) + offset;
+    return k.squareSlots4(p.north_m, p.east_m, stride) + offset;
+  };
+  // The four whole groups starting at sample first.
+  auto fourGroups = [&](std::int32_t first) __attribute__((always_inline)) {
+    const SampleKernel::V4i slot = fourSlots(first);
     return static_cast<std::uint32_t>(g) *
-           (static_cast<std::uint32_t>(mins[index[0]]) + mins[index[1]] + mins[index[2]] +
-            mins[index[3]]);
+           (static_cast<std::uint32_t>(mins[slot[0]]) + mins[slot[1]] + mins[slot[2]] + mins[slot[3]]);
   };
-  // The group starting at sample j (short at the end of the segment).
-  auto oneGroup = [&](std::int32_t j) __attribute__((always_inline)) {
-    const float t = (static_cast<float>(j) + 0.5f) * inv_n;
-    const std::int32_t index = k.squareSlot(ax + t * abx, ay + t * aby, stride) + offset;
-    const std::int32_t in_group = s.n - j < g ? s.n - j : g;
-    return static_cast<std::uint32_t>(in_group) * mins[index];
+  // The one to four groups left at the end, the last possibly short, in the same four lanes
+  // with no loop: lane l holds the group at first + l g, weighted by its samples, clamp(n -
+  // first - l g, 0, g); a lane past the end (weight 0) reads lane 0's slot, which is in the
+  // table.
+  auto lastGroups = [&](std::int32_t first) __attribute__((always_inline)) {
+    SampleKernel::V4i slot = fourSlots(first);
+    const SampleKernel::V4i lane = {0, 1, 2, 3};
+    const SampleKernel::V4i left = (n - first) - lane * g;  // samples from the lane's group on
+    const SampleKernel::V4i past_end = left <= 0;           // all ones where there is no group
+    const SampleKernel::V4i slot0 = {slot[0], slot[0], slot[0], slot[0]};
+    slot = (slot & ~past_end) | (slot0 & past_end);
+    const SampleKernel::V4i gv = {g, g, g, g};
+    const SampleKernel::V4i above = left > gv;
+    const SampleKernel::V4i w = ((left & ~above) | (gv & above)) & ~past_end;  // lane masks
+    return static_cast<std::uint32_t>(w[0]) * mins[slot[0]] +
+           static_cast<std::uint32_t>(w[1]) * mins[slot[1]] +
+           static_cast<std::uint32_t>(w[2]) * mins[slot[2]] +
+           static_cast<std::uint32_t>(w[3]) * mins[slot[3]];
   };
-  constexpr std::int32_t kChunkGroups = 16;  // groups between early-stop checks
+  // Groups between early-stop checks: 16 (four times four); a segment's last chunk is its
+  // whole quads, then lastGroups once.
+  const std::int32_t quad = 4 * g;
   std::uint32_t sum = s.coarse_sum;
-  std::int32_t i = s.coarse_i;  // first sample of the next group
-  while (i < s.n && !(bound(sum) > stop_above)) {  // bound: n <= kMaxCostSamples
-    const std::int32_t last = s.n - i > kChunkGroups * g ? i + kChunkGroups * g : s.n;
-    for (; i + 4 * g <= last; i += 4 * g) sum += fourGroups(i);
-    for (; i < last; i += g) sum += oneGroup(i);  // the rest, the last group possibly short
+  std::int32_t i = s.coarse_i;  // first sample of the next group, on a chunk boundary
+  while (i < n && !(bound(sum) > stop_above)) {  // bound: n <= kMaxCostSamples
+    const std::int32_t chunk_end = i + 4 * quad;
+    for (; i + quad <= n && i < chunk_end; i += quad) sum += fourGroups(i);  // <= 4 quads
+    if (i < n && i < chunk_end) {
+      sum += lastGroups(i);
+      i = n;
+    }
   }
-  const std::int32_t covered = i < s.n ? i : s.n;
   s.coarse_sum = sum;
-  s.coarse_i = covered;
+  s.coarse_i = i < n ? i : n;
   return bound(sum);
 }
 
