@@ -552,7 +552,6 @@ void RiskMap::beginSegment(SegmentIntegral& s, const Vec2f& a_ne, const Vec2f& b
   if (!(s.length_m > 0.0f)) {
     s.n = 0;
     s.inv_n = 1.0f;
-    s.h_m = 0.0f;
     return;
   }
   const float half_cell = 0.5f * geometry_.resolution_m;
@@ -568,7 +567,6 @@ void RiskMap::beginSegment(SegmentIntegral& s, const Vec2f& a_ne, const Vec2f& b
   const float n_f = static_cast<float>(n);
   s.n = n;
   s.inv_n = 1.0f / n_f;
-  s.h_m = s.length_m * s.inv_n;
 }
 
 bool RiskMap::advanceSegment(SegmentIntegral& s, std::int32_t max_samples) const {
@@ -660,7 +658,7 @@ float RiskMap::segmentFloorBound(SegmentIntegral& s, float stop_above) const {
     }
   }
   s.floor_sum = floor_sum;
-  s.floor_i = i;
+  s.floor_i = static_cast<std::int16_t>(i);
   return bound(floor_sum);
 }
 
@@ -670,8 +668,8 @@ float RiskMap::segmentCoarseFloorBound(SegmentIntegral& s, float stop_above) con
     // The span of a group, (group - 1) h, must stay below one cell with a margin for the float
     // rounding of the sample points (about 1e-5 cell): 3 if 2h fits, else 2 if h fits, else 1
     // (sums of comparisons: a chain of ?: compiled to branches that mispredicted).
-    const float h_cells = s.h_m * inv_res_;
-    s.coarse_group = 1 + (h_cells <= 0.999f ? 1 : 0) + (2.0f * h_cells <= 0.999f ? 1 : 0);
+    const float h_cells = s.h_m() * inv_res_;
+    s.coarse_group = static_cast<std::int8_t>(1 + (h_cells <= 0.999f ? 1 : 0) + (2.0f * h_cells <= 0.999f ? 1 : 0));
   }
   const std::int32_t g = s.coarse_group;
   const std::int32_t n = s.n;
@@ -734,7 +732,7 @@ float RiskMap::segmentCoarseFloorBound(SegmentIntegral& s, float stop_above) con
     }
   }
   s.coarse_sum = sum;
-  s.coarse_i = i < n ? i : n;
+  s.coarse_i = static_cast<std::int16_t>(i < n ? i : n);
   return bound(sum);
 }
 
@@ -750,7 +748,7 @@ float RiskMap::segmentPartialLowerBound(const SegmentIntegral& s) const {
   const std::int32_t remaining = s.n - s.i;
   const std::int32_t m1 = (remaining + 1) / 2;
   const std::int32_t m2 = remaining - m1;
-  const float h = s.h_m;
+  const float h = s.h_m();
   const float r = params_.vehicle_radius_m;
   const float infl = params_.influence_m;
   const float inv_infl = inv_influence_;

@@ -43,32 +43,36 @@ const char* describe(RiskMapError e);
 
 // State of one segmentCost integral evaluated piecewise (RiskMap::beginSegment / advanceSegment).
 // Evaluating all of it gives exactly segmentCost(a, b): same samples, same order, same sums.
-struct SegmentIntegral {
+// One 64-byte cache line (the planner keeps one per neighbour and starts about sixty per
+// iteration at scattered slots): sample indices fit 16 bits (n <= kMaxCostSamples = 4096), the
+// sample spacing is derived.
+struct alignas(64) SegmentIntegral {
   Vec2f a_ne{0.0f, 0.0f};
   Vec2f ab_ne{0.0f, 0.0f};
   float length_m = 0.0f;
   float inv_n = 1.0f;
-  float h_m = 0.0f;              // sample spacing
   float risk_sum = 0.0f;         // sum of the risks sampled so far
   float last_clearance_m = 0.0f; // clearance at the last sample (or at a before the first)
   float end_clearance_m = 0.0f;  // clearance at b (given by the caller)
   std::int32_t n = 0;            // samples in all
   std::int32_t i = 0;            // samples done
-  bool inside = false;           // both ends inside the box: no per-sample box test
   // Risk floors (RiskMap::segmentFloorBound, in 1/255): of the samples before floor_i (all n
   // once floor_complete()), and of the samples before i as advanceSegment goes (inside only).
   std::uint32_t floor_sum = 0;
-  std::int32_t floor_i = 0;
   std::uint32_t floor_before_i = 0;
   // Coarse risk floors (RiskMap::segmentCoarseFloorBound, in 1/255): of the groups of
   // coarse_group samples before coarse_i (all n once coarse_complete()).
   std::uint32_t coarse_sum = 0;
-  std::int32_t coarse_i = 0;
-  std::int32_t coarse_group = 0;  // samples per read, chosen at the first call (0: not yet)
+  std::int16_t floor_i = 0;
+  std::int16_t coarse_i = 0;
+  std::int8_t coarse_group = 0;  // samples per read, chosen at the first call (0: not yet)
+  bool inside = false;           // both ends inside the box: no per-sample box test
+  float h_m() const { return length_m * inv_n; }  // sample spacing, as segmentValue takes it
   bool done() const { return i >= n; }
   bool floor_complete() const { return inside && floor_i >= n; }
   bool coarse_complete() const { return inside && coarse_i >= n; }
 };
+static_assert(sizeof(SegmentIntegral) == 64, "SegmentIntegral: one cache line");
 
 class RiskMap {
  public:
@@ -203,6 +207,7 @@ class RiskMap {
   }
 
   static constexpr std::int32_t kMaxCostSamples = 4 * config::kMaxGridSideCells;
+  static_assert(kMaxCostSamples <= INT16_MAX, "SegmentIntegral keeps sample indices in 16 bits");
 
  private:
   float centreDistM(const CellCoord& c) const {
