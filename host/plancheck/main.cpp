@@ -79,6 +79,7 @@ struct RunResult {
   std::size_t waypoints = 0;
   bool dense_valid = true;
   std::uint64_t cost_evaluations = 0;
+  std::uint64_t parent_fallbacks = 0;  // ours only (RrtStats::parent_fallbacks)
 };
 
 [[noreturn]] void usage(const std::string& why) {
@@ -222,6 +223,7 @@ RunResult runOurs(const uvp::plancheck::Problem& p, const OmplSetup& os, const O
   r.iterations = slice.iterations;
   r.nodes = g_rrt.nodeCount();
   r.cost_evaluations = g_rrt.stats().cost_evaluations;
+  r.parent_fallbacks = g_rrt.stats().parent_fallbacks;
   if (o.verbose) {
     const uvp::RrtStats& st = g_rrt.stats();
     std::cerr << p.name << ": cost evals " << st.cost_evaluations << " (rewire " << st.rewire_cost_evaluations
@@ -374,7 +376,7 @@ int main(int argc, char** argv) {
   std::vector<double> ratios;
   int ours_success = 0, ompl_success = 0, ours_invalid = 0, ompl_invalid = 0;
   double ours_time = 0.0, ompl_time = 0.0;
-  std::uint64_t ours_iters = 0, ompl_iters = 0;
+  std::uint64_t ours_iters = 0, ompl_iters = 0, ours_fallbacks = 0;
   nlohmann::json per_problem = nlohmann::json::array();
 
   for (int i = 0; i < count; ++i) {
@@ -409,6 +411,7 @@ int main(int argc, char** argv) {
     ours_time += a.seconds;
     ompl_time += b.seconds;
     ours_iters += a.iterations;
+    ours_fallbacks += a.parent_fallbacks;
     ompl_iters += b.iterations;
     if (a.solved && b.solved) ratios.push_back(a.cost / b.cost);
     if (o.verbose) {
@@ -438,6 +441,7 @@ int main(int argc, char** argv) {
   j["ours_success"] = ours_success;
   j["ompl_success"] = ompl_success;
   j["ours_invalid"] = ours_invalid;
+  j["ours_parent_fallbacks"] = ours_fallbacks;  // parent choices that fell back to the nearest
   j["ompl_invalid"] = ompl_invalid;
   j["both_solved"] = ratios.size();
   j["cost_ratio_median"] = ratios.empty() ? nlohmann::json() : nlohmann::json(median(ratios));

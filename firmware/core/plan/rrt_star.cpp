@@ -570,7 +570,14 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
       float next_key = kInfCost;
       if (heap_size > 1) next_key = heap_[1].key;
       if (heap_size > 2 && heap_[2].key < next_key) next_key = heap_[2].key;
-      refine(i, next_key < kInfCost ? next_key - cost_[node] : kInfCost);
+      // The edge cost up to which the top stays the least key. Never below its own bound: with
+      // a tie, (cost + bound) - cost rounds below the bound, and a refinement asked to stop
+      // under the bound it already has makes no progress, so the same top came back until the
+      // pop guard ran out and the fallback parent was taken (37 times in the 40 plancheck
+      // problems before this floor). From the bound, every call advances at least one chunk.
+      float until = next_key < kInfCost ? next_key - cost_[node] : kInfCost;
+      until = until > nb_bound_[i] ? until : nb_bound_[i];
+      refine(i, until);
       heapSiftDown(0, HeapEntry{cost_[node] + nb_bound_[i], static_cast<std::uint16_t>(i)});
       continue;
     }
@@ -583,6 +590,7 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
     }
   }
   if (parent == kNone) {  // cannot happen (the nearest is valid); be defined anyway
+    ++stats_.parent_fallbacks;
     parent = near;
     parent_inc = cost(map, p_near, x_new);
   }

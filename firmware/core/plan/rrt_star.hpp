@@ -87,6 +87,9 @@ struct RrtStats {
   std::uint64_t rewire_cost_samples = 0;      // samples taken in the rewiring step
   std::uint64_t cost_pruned = 0;       // segment costs settled by the bounds without an integral
   std::uint64_t rewires = 0;           // neighbours re-parented to a new node
+  // Parent choices that ended without an exact least key and took the nearest node instead
+  // (defined, never expected: each refinement makes progress, so the heap runs empty first).
+  std::uint64_t parent_fallbacks = 0;
 };
 
 class RrtStar {

@@ -337,3 +337,39 @@ TEST_CASE("PLAN-21 the k-nearest search returns exactly the k nearest nodes", "[
   REQUIRE(!g_rrt.nearestKExact(kStart, RrtStar::kMaxNeighbours + 1));
   CHECK(checked > 300);
 }
+
+TEST_CASE("PLAN-23 every parent choice ends at an exact least key, never at the fallback",
+          "[plan][rrt][PLAN-23]") {
+  // A refinement asked to stop below the bound it already has made no progress: on a tie the
+  // same heap top came back until the pop guard ran out, and the nearest node became the parent
+  // (37 times in the 40 uvp-plancheck problems). Many seeds on two maps, thousands of choices.
+  std::uint64_t choices = 0;
+  for (int world = 0; world < 2; ++world) {
+    if (world == 0) {
+      wallWorld();
+    } else {  // a field of small blocks: many near-equal keys among risky neighbours
+      REQUIRE(makeBox(g_grid, Vec2f(-20, -20), Vec2f(40, 40), 0.5f));
+      for (int bn = -3; bn <= 3; ++bn) {
+        for (int be = -3; be <= 3; ++be) {
+          if ((bn + be) % 2 != 0) continue;
+          const Vec2f c(5.0f * static_cast<float>(bn), 5.0f * static_cast<float>(be));
+          fillRect(g_grid, c - Vec2f(0.75f, 0.75f), c + Vec2f(0.75f, 0.75f), CellLabel::occupied);
+        }
+      }
+      REQUIRE(g_risk.setParams(RiskParams{}) == RiskMapError::ok);
+      REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+    }
+    for (std::uint32_t seed = 1; seed <= 6; ++seed) {
+      REQUIRE(g_rrt.setParams(RrtParams{}) == RrtStatus::ok);
+      g_rrt.forgetSolution();
+      const Vec2f start = world == 0 ? kStart : Vec2f(-17.5f, -17.5f);
+      const Vec2f goal = world == 0 ? kGoal : Vec2f(17.5f, 17.5f);
+      REQUIRE(g_rrt.start(g_risk, start, goal, seed) == RrtStatus::ok);
+      for (int i = 0; i < 20; ++i) (void)g_rrt.iterate(g_risk, 100);
+      choices += g_rrt.nodeCount();
+      CAPTURE(world, seed, g_rrt.nodeCount());
+      REQUIRE(g_rrt.stats().parent_fallbacks == 0);
+    }
+  }
+  REQUIRE(choices > 20000);
+}
