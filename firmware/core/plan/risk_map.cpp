@@ -428,6 +428,34 @@ float RiskMap::segmentCostLowerBound(float ca, float cb, float len) const {
   return kBoundShrink * (len + params_.risk_gain * (risk_part > 0.0f ? 0.99f * risk_part : 0.0f));
 }
 
+void RiskMap::segmentCostLowerBounds4(const float* ca_in, float cb, const float* len_in,
+                                      float* bound_out) const {
+  // segmentCostLowerBound lane by lane: lanes are segments here, where the scalar form puts its
+  // four antiderivative arguments in the lanes; each operation is the scalar one's.
+  V4f ca, len;
+  __builtin_memcpy(&ca, ca_in, sizeof ca);
+  __builtin_memcpy(&len, len_in, sizeof len);
+  const V4f zero = {0.0f, 0.0f, 0.0f, 0.0f};
+  const V4f half = 0.5f * len;
+  const float quarter_cell = 0.25f * geometry_.resolution_m;
+  const V4f quarter = {quarter_cell, quarter_cell, quarter_cell, quarter_cell};
+  const V4f s0 = quarter < half ? quarter : half;
+  const float r = params_.vehicle_radius_m;
+  const float infl = params_.influence_m;
+  const float inv_infl = inv_influence_;
+  const V4f g_a_half = riskAntiderivative4(ca + kSqrt2 * half, r, infl, inv_infl);
+  const V4f g_a_s0 = riskAntiderivative4(ca + kSqrt2 * s0, r, infl, inv_infl);
+  const V4f g_b_half = riskAntiderivative4(cb + kSqrt2 * half, r, infl, inv_infl);
+  const V4f g_b_s0 = riskAntiderivative4(cb + kSqrt2 * s0, r, infl, inv_infl);
+  const V4f ia = (g_a_half - g_a_s0) * kInvSqrt2;
+  const V4f ib = (g_b_half - g_b_s0) * kInvSqrt2;
+  const V4f risk_part = ia + ib;
+  const V4f risk_term = risk_part > zero ? 0.99f * risk_part : zero;
+  const V4f bound = kBoundShrink * (len + params_.risk_gain * risk_term);
+  const V4f out = len > zero ? bound : zero;
+  __builtin_memcpy(bound_out, &out, sizeof out);
+}
+
 float RiskMap::risk(const Vec2f& p_ne) const {
   if (!ready_ || !geometry_.contains(p_ne)) return 1.0f;
   return riskFromClearance(clearanceM(p_ne));

@@ -163,6 +163,12 @@ class RiskMap {
   //   segmentRiskFree true => every sample point has clearance >= radius + influence, so
   //   segmentCost == length exactly.
   float segmentCostLowerBound(float clearance_a_m, float clearance_b_m, float length_m) const;
+  // Four segmentCostLowerBound at once, lane l for clearances clearance_a_m[l] and clearance_b_m
+  // and length length_m[l]: each lane equals the scalar call bit for bit (the same operations).
+  // For the planner's neighbourhood, where the calls are independent and the scalar form waits
+  // on its own chain of about twenty dependent operations. Reads and writes four entries. O(1).
+  void segmentCostLowerBounds4(const float* clearance_a_m, float clearance_b_m,
+                               const float* length_m, float* bound_out) const;
   bool segmentRiskFree(float clearance_a_m, float clearance_b_m, float length_m) const {
     // Along the segment clearance >= max(ca - sqrt2 s, cb - sqrt2 (len - s))
     // >= (ca + cb - sqrt2 len) / 2. Inline: asked once per neighbour of every new node.

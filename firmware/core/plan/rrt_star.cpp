@@ -460,32 +460,41 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
     return top;
   };
   // Keys are lower bounds of cost-to-come + edge cost: exact when the end clearances prove the
-  // edge risk-free, else the partial-integral bound (RiskMap::segmentPartialLowerBound), which
-  // tightens as the integral is evaluated piecewise and becomes exact at its end.
+  // edge risk-free, else the end-clearance bound (RiskMap::segmentCostLowerBound), four
+  // neighbours at a time; refine() tightens it to the partial-integral bound
+  // (RiskMap::segmentPartialLowerBound), which becomes exact at the integral's end.
   const float clear_new = map.clearanceM(x_new);
   for (std::size_t i = 0; i < m; ++i) {
-    const std::size_t node = static_cast<std::size_t>(nb_idx_[i]);
-    const float len = std::sqrt(nb_d2_[i]);
-    nb_len_[i] = len;
+    nb_len_[i] = std::sqrt(nb_d2_[i]);
+    nb_clear_[i] = clear_[static_cast<std::size_t>(nb_idx_[i])];
     nb_valid_[i] = (nb_idx_[i] == near) ? 1 : 0;
-    if (map.segmentRiskFree(clear_[node], clear_new, len)) {
-      nb_inc_[i] = len;  // == segmentCost bit for bit: all risk samples are 0
-      nb_exact_[i] = true;
-      nb_level_[i] = 3;
-      ++stats_.cost_pruned;
-      nb_bound_[i] = len;
-    } else {
-      nb_exact_[i] = false;
-      nb_level_[i] = 0;
-      nb_bound_[i] = len;  // level 0: cost >= length; the clearance bound later
-    }
-    heap_[i] = HeapEntry{cost_[node] + nb_bound_[i], static_cast<std::uint16_t>(i)};
   }
+  // Whole fours, then the rest one by one (the scratch arrays hold kMaxNeighbours, a multiple of
+  // four, but entries past m are stale).
+  std::size_t i4 = 0;
+  for (; i4 + 4 <= m; i4 += 4) {
+    map.segmentCostLowerBounds4(&nb_clear_[i4], clear_new, &nb_len_[i4], &nb_bound_[i4]);
+  }
+  for (; i4 < m; ++i4) nb_bound_[i4] = map.segmentCostLowerBound(nb_clear_[i4], clear_new, nb_len_[i4]);
+  std::uint64_t risk_free = 0;
+  for (std::size_t i = 0; i < m; ++i) {
+    const float len = nb_len_[i];
+    // Risk-free: the cost is the length, == segmentCost bit for bit (all risk samples are 0).
+    const bool exact = map.segmentRiskFree(nb_clear_[i], clear_new, len);
+    nb_exact_[i] = exact;
+    nb_inc_[i] = len;  // read only once nb_exact_
+    nb_level_[i] = exact ? 3 : 1;
+    nb_bound_[i] = exact ? len : nb_bound_[i];
+    risk_free += exact ? 1u : 0u;
+    heap_[i] = HeapEntry{cost_[static_cast<std::size_t>(nb_idx_[i])] + nb_bound_[i],
+                         static_cast<std::uint16_t>(i)};
+  }
+  stats_.cost_pruned += risk_free;
   // Floyd's heap construction, O(m): every entry sifted down from the last parent up.
   heap_size = m;
   heap_[m] = sentinel;
   for (std::size_t top = m / 2; top-- > 0;) heapSiftDown(top, heap_[top]);
-  // Tightens neighbour i's key while it stays <= `until`: end-clearance bound -> coarse risk
+  // Tightens neighbour i's key while it stays <= `until`: from the end-clearance bound -> coarse risk
   // floors -> risk floors (both on segments longer than kFloorMinLengthCells cells) -> the
   // exact integral, evaluated by chunks with the floors bounding its remaining samples; the key
   // is the best bound known and exact at the end.
@@ -495,14 +504,9 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
   // neighbours can drop during rewiring, so keys are rebuilt from the bound when needed.
   auto refine = [&](std::size_t i, float until) {
     const std::size_t node = static_cast<std::size_t>(nb_idx_[i]);
-    if (nb_level_[i] == 0) {
-      nb_level_[i] = 1;
-      nb_bound_[i] = map.segmentCostLowerBound(clear_[node], clear_new, nb_len_[i]);
-      if (nb_bound_[i] > until) return;
-    }
     if (nb_level_[i] == 1) {
       nb_level_[i] = 2;
-      map.beginSegment(nb_int_[i], pos_[node], x_new, clear_[node], clear_new);
+      map.beginSegment(nb_int_[i], pos_[node], x_new, nb_clear_[i], clear_new);
     }
     if (nb_level_[i] == 2) {
       // Risk floors over the whole segment (long segments only), resumed with the new `until`

@@ -249,10 +249,10 @@ class RrtStar {
   std::array<Index, kMaxNeighbours> nb_idx_{};
   std::array<float, kMaxNeighbours> nb_d2_{};
   std::array<float, kMaxNeighbours> nb_len_{};  // sqrt(nb_d2_), once per iteration
+  std::array<float, kMaxNeighbours> nb_clear_{};   // clear_ of the neighbour, copied in order
   std::array<float, kMaxNeighbours> nb_inc_{};     // exact edge cost once nb_exact_
   std::array<bool, kMaxNeighbours> nb_exact_{};
-  // 0: key uses cost >= length; 1: end-clearance bound; 2: risk floors; 3: exact integral
-  // (in progress until nb_exact_).
+  // 1: end-clearance bound; 2: risk floors; 3: exact integral (in progress until nb_exact_).
   std::array<std::uint8_t, kMaxNeighbours> nb_level_{};
   std::array<SegmentIntegral, kMaxNeighbours> nb_int_{};  // partial integrals neighbour -> new
   SegmentIntegral shortcut_int_{};                        // costBelow's integral

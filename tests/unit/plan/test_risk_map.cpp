@@ -315,6 +315,37 @@ TEST_CASE("PLAN-05 clearance bounds on the segment cost hold", "[plan][risk][PLA
   CAPTURE(free_count);
 }
 
+TEST_CASE("PLAN-05 the four-lane clearance bound equals the scalar one bit for bit",
+          "[plan][risk][PLAN-05]") {
+  REQUIRE(makeBox(g_grid, Vec2f(0, 0), Vec2f(40, 40), 0.5f));
+  TestRng rng;
+  rng.s = 4242u;
+  randomObstacles(g_grid, rng, 30);
+  RiskParams p;
+  p.risk_gain = 10.0f;
+  REQUIRE(g_risk.setParams(p) == RiskMapError::ok);
+  REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+  int risky = 0;
+  for (int i = 0; i < 5000; ++i) {
+    float ca[4], len[4], bound[4];
+    // Clearances from 0 (touching) to well beyond radius + influence, lengths from 0 (the
+    // scalar form's own case) to a long edge.
+    for (int l = 0; l < 4; ++l) {
+      ca[l] = rng.uniform(0.0f, 1.0f) < 0.1f ? 0.0f : rng.uniform(0.0f, 6.0f);
+      len[l] = rng.uniform(0.0f, 1.0f) < 0.05f ? 0.0f : rng.uniform(0.0f, 15.0f);
+    }
+    const float cb = rng.uniform(0.0f, 6.0f);
+    g_risk.segmentCostLowerBounds4(ca, cb, len, bound);
+    for (int l = 0; l < 4; ++l) {
+      const float scalar = g_risk.segmentCostLowerBound(ca[l], cb, len[l]);
+      CAPTURE(ca[l], cb, len[l]);
+      REQUIRE(bound[l] == scalar);
+      if (scalar > len[l] * 1.01f) ++risky;
+    }
+  }
+  REQUIRE(risky > 1000);  // the risk part is exercised, not only the length
+}
+
 namespace {
 // Integrates a begun segment by chunks of 8, checking after every chunk that the partial bound
 // stays at or below the final value; returns the final value.
