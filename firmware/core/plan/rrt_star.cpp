@@ -606,9 +606,28 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
   // Rewire: a neighbour whose cost-to-come gets strictly lower through the new node. The edge
   // cost is the neighbour -> new integral (symmetric objective, as OMPL assumes too). Bounds are
   // tightened only while they leave the improvement possible.
+  // First, with no branch per neighbour, the few still open on their current bound (about one
+  // in seven): the others' tests would mispredict often. A rewire only lowers costs, so a
+  // neighbour closed here cannot open later in the loop; the open ones are tested again with
+  // the costs of the moment, in the same order.
+  std::size_t open_count = 0;
+  std::uint64_t closed_on_bound = 0;
   for (std::size_t i = 0; i < m; ++i) {
+    const std::size_t node = static_cast<std::size_t>(nb_idx_[i]);
+    // 0 / 1 integers combined by & and |: GCC turns && and ?: on them into branches.
+    const std::uint32_t other = nb_idx_[i] != parent ? 1u : 0u;
+    const std::uint32_t open_bound = nb_bound_[i] < cost_[node] - c_new ? 1u : 0u;  // prune test, negated
+    const std::uint32_t open_exact = c_new + nb_inc_[i] < cost_[node] ? 1u : 0u;    // improvement test
+    const std::uint32_t exact = nb_exact_[i] ? 1u : 0u;
+    const std::uint32_t open = other & ((exact & open_exact) | ((exact ^ 1u) & open_bound));
+    rewire_open_[open_count] = static_cast<std::uint16_t>(i);
+    open_count += open;
+    closed_on_bound += other & (exact ^ 1u) & (open_bound ^ 1u);
+  }
+  stats_.cost_pruned += closed_on_bound;
+  for (std::size_t o = 0; o < open_count; ++o) {
+    const std::size_t i = rewire_open_[o];
     const Index nb = nb_idx_[i];
-    if (nb == parent) continue;
     const std::size_t node = static_cast<std::size_t>(nb);
     bool pruned = false;
     // Prune as soon as c_new + bound >= cost(node).

@@ -258,6 +258,7 @@ class RrtStar {
   SegmentIntegral shortcut_int_{};                        // costBelow's integral
   std::array<std::int8_t, kMaxNeighbours> nb_valid_{};  // 0 unknown, 1 valid, -1 invalid
   std::array<float, kMaxNeighbours> nb_bound_{};   // lower bound of the edge cost (exact once nb_exact_)
+  std::array<std::uint16_t, kMaxNeighbours> rewire_open_{};  // neighbours a rewire may improve
   // Parent-choice heap: each entry carries its key, so a sift compares without an indirection.
   struct HeapEntry {
     float key;
