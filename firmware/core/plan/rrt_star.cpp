@@ -493,7 +493,21 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
   // Floyd's heap construction, O(m): every entry sifted down from the last parent up.
   heap_size = m;
   heap_[m] = sentinel;
-  for (std::size_t top = m / 2; top-- > 0;) heapSiftDown(top, heap_[top]);
+  // The lower half of the parents has leaves for children: a sift there is at most one swap,
+  // done with selects (a sift's stop mispredicts about every other time). Parent c's children
+  // are leaves when 4c + 3 >= m; the right child may be the sentinel.
+  std::size_t top = m / 2;
+  const std::size_t first_leaf_parent = m / 4;  // == ceil((m - 3) / 4) for m >= 3, 0 below
+  for (; top > first_leaf_parent;) {
+    --top;
+    const std::size_t l = 2 * top + 1;
+    const std::size_t s = l + (heap_[l + 1].key < heap_[l].key ? 1u : 0u);
+    const HeapEntry parent_entry = heap_[top], child = heap_[s];
+    const bool swap = child.key < parent_entry.key;
+    heap_[top] = swap ? child : parent_entry;
+    heap_[s] = swap ? parent_entry : child;
+  }
+  while (top-- > 0) heapSiftDown(top, heap_[top]);
   // Tightens neighbour i's key while it stays <= `until`: from the end-clearance bound -> coarse risk
   // floors -> risk floors (both on segments longer than kFloorMinLengthCells cells) -> the
   // exact integral, evaluated by chunks with the floors bounding its remaining samples; the key
