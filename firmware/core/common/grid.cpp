@@ -55,21 +55,6 @@ GridConfigError GridGeometry::make(const Vec2f& origin_ne, const Vec2f& size_ne,
   return GridConfigError::ok;
 }
 
-namespace {
-// floor() to int32, saturating far outside any grid so that a wild point cannot overflow.
-std::int32_t floorToCell(float cells) {
-  constexpr float kLimit = 1.0e9f;
-  if (!(cells > -kLimit)) return -static_cast<std::int32_t>(kLimit);  // also catches NaN
-  if (cells > kLimit) return static_cast<std::int32_t>(kLimit);
-  return static_cast<std::int32_t>(std::floor(cells));
-}
-}  // namespace
-
-CellCoord GridGeometry::cellOf(const Vec2f& p_ne) const {
-  const Vec2f d = (p_ne - origin_ne) / resolution_m;
-  return CellCoord{floorToCell(d.x()), floorToCell(d.y())};
-}
-
 GridConfigError Grid::configure(const GridGeometry& geometry) {
   if (geometry.cells_north <= 0 || geometry.cells_east <= 0) {
     return GridConfigError::size_not_positive;

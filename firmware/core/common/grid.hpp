@@ -89,7 +89,21 @@ struct GridGeometry {
            d_east_m < static_cast<float>(cells_east) * resolution_m;
   }
   // Cell holding p; may be out of bounds (check inBounds). Saturates for wild or NaN input.
-  CellCoord cellOf(const Vec2f& p_ne) const;
+  // Inline: every validity check asks it.
+  CellCoord cellOf(const Vec2f& p_ne) const {
+    const Vec2f d = (p_ne - origin_ne) / resolution_m;
+    return CellCoord{floorToCell(d.x()), floorToCell(d.y())};
+  }
+  // floor() to int32, saturating at +-1e9 cells (NaN to -1e9) so that a wild point cannot
+  // overflow. By truncation and one compare, not std::floor (a call or a long sequence on
+  // baseline x86-64): |c| <= 1e9, and a float beyond 2^23 is a whole number, so float(t) is
+  // exact wherever it is compared.
+  static std::int32_t floorToCell(float cells) {
+    constexpr float kLimit = 1.0e9f;
+    const float c = cells > -kLimit ? (cells < kLimit ? cells : kLimit) : -kLimit;
+    const std::int32_t t = static_cast<std::int32_t>(c);
+    return t - (static_cast<float>(t) > c ? 1 : 0);
+  }
   Vec2f centreOf(const CellCoord& c) const {
     return origin_ne + Vec2f((static_cast<float>(c.north) + 0.5f) * resolution_m,
                              (static_cast<float>(c.east) + 0.5f) * resolution_m);
