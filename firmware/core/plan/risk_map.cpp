@@ -563,9 +563,60 @@ float RiskMap::segmentCost(const Vec2f& a_ne, const Vec2f& b_ne) const {
 
 void RiskMap::beginSegment(SegmentIntegral& s, const Vec2f& a_ne, const Vec2f& b_ne,
                            float clearance_a_m, float clearance_b_m) const {
+  Sampling sampling;
+  sampling.length_m = (b_ne - a_ne).norm();
+  if (sampling.length_m > 0.0f) {
+    const float half_cell = 0.5f * geometry_.resolution_m;
+    // n = ceil(length / half_cell) clamped to [1, kMaxCostSamples], by truncation and one
+    // compare (std::ceil is a call or a long sequence on the baseline x86-64 instruction set).
+    // The clamp comes first, so the conversion never overflows (length may be huge, never NaN
+    // here). segmentSamplings4 is the same, lane by lane.
+    const float max_n = static_cast<float>(kMaxCostSamples);
+    const float cells = sampling.length_m / half_cell;
+    const float capped = cells < max_n ? cells : max_n;
+    std::int32_t n = static_cast<std::int32_t>(capped);  // capped > 0: truncation is floor
+    n += static_cast<float>(n) < capped ? 1 : 0;
+    n = n < 1 ? 1 : n;
+    sampling.n = n;
+    sampling.inv_n = 1.0f / static_cast<float>(n);
+  }
+  beginSegment(s, a_ne, b_ne, clearance_a_m, clearance_b_m, sampling);
+}
+
+void RiskMap::segmentSamplings4(const float* length_in, Sampling* out) const {
+  typedef std::int32_t V4i __attribute__((vector_size(16)));
+  V4f len;
+  __builtin_memcpy(&len, length_in, sizeof len);
+  const V4f zero = {0.0f, 0.0f, 0.0f, 0.0f}, one = {1.0f, 1.0f, 1.0f, 1.0f};
+  const float max_n_f = static_cast<float>(kMaxCostSamples);
+  const V4f max_n = {max_n_f, max_n_f, max_n_f, max_n_f};
+  const float half_cell = 0.5f * geometry_.resolution_m;
+  const V4f cells = len / half_cell;
+  // A lane with no length gets any finite count here; it is set to (0, 1) below.
+  const V4f capped = cells < max_n ? cells : max_n;
+  const V4f safe = len > zero ? capped : one;
+  V4i n = __builtin_convertvector(safe, V4i);
+  n -= __builtin_convertvector(n, V4f) < safe;  // a true lane is -1: n + 1
+  const V4i one_i = {1, 1, 1, 1}, zero_i = {0, 0, 0, 0};
+  n = n < one_i ? one_i : n;
+  const V4i has_length = len > zero;
+  const V4f inv_n = has_length ? 1.0f / __builtin_convertvector(n, V4f) : one;
+  n = has_length ? n : zero_i;
+  for (int l = 0; l < 4; ++l) {  // unrolled
+    out[l].length_m = len[l];
+    out[l].n = n[l];
+    out[l].inv_n = inv_n[l];
+  }
+}
+
+void RiskMap::beginSegment(SegmentIntegral& s, const Vec2f& a_ne, const Vec2f& b_ne,
+                           float clearance_a_m, float clearance_b_m,
+                           const Sampling& sampling) const {
   s.a_ne = a_ne;
   s.ab_ne = b_ne - a_ne;
-  s.length_m = s.ab_ne.norm();
+  s.length_m = sampling.length_m;
+  s.n = sampling.n;
+  s.inv_n = sampling.inv_n;
   s.risk_sum = 0.0f;
   s.i = 0;
   s.last_clearance_m = clearance_a_m;
@@ -577,24 +628,6 @@ void RiskMap::beginSegment(SegmentIntegral& s, const Vec2f& a_ne, const Vec2f& b
   s.coarse_sum = 0;
   s.coarse_i = 0;
   s.coarse_group = 0;
-  if (!(s.length_m > 0.0f)) {
-    s.n = 0;
-    s.inv_n = 1.0f;
-    return;
-  }
-  const float half_cell = 0.5f * geometry_.resolution_m;
-  // n = ceil(length / half_cell) clamped to [1, kMaxCostSamples], by truncation and one compare
-  // (std::ceil is a call or a long sequence on the baseline x86-64 instruction set). The clamp
-  // comes first, so the conversion never overflows (length may be huge, never NaN here).
-  const float max_n = static_cast<float>(kMaxCostSamples);
-  const float cells = s.length_m / half_cell;
-  const float capped = cells < max_n ? cells : max_n;
-  std::int32_t n = static_cast<std::int32_t>(capped);  // capped > 0: truncation is floor
-  n += static_cast<float>(n) < capped ? 1 : 0;
-  n = n < 1 ? 1 : n;
-  const float n_f = static_cast<float>(n);
-  s.n = n;
-  s.inv_n = 1.0f / n_f;
 }
 
 bool RiskMap::advanceSegment(SegmentIntegral& s, std::int32_t max_samples) const {

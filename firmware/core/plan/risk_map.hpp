@@ -129,6 +129,23 @@ class RiskMap {
   // lower bound of the final value at any stage (exact once complete), O(1).
   void beginSegment(SegmentIntegral& s, const Vec2f& a_ne, const Vec2f& b_ne, float clearance_a_m,
                     float clearance_b_m) const;
+  // The sampling of a segment: its length (|b - a|, as beginSegment computes it), its sample
+  // count n and 1/n. beginSegment derives it through a chain of a square root and two
+  // divisions (about fifty cycles its first reader waits for); the planner computes it for its
+  // whole neighbourhood ahead, four segments per segmentSamplings4 call, and begins with it.
+  struct Sampling {
+    float length_m = 0.0f;
+    std::int32_t n = 0;
+    float inv_n = 1.0f;
+  };
+  // Lane l: the sampling of a segment of length length_m[l], equal to beginSegment's bit for bit
+  // (the same operations). Reads four lengths, writes four samplings. O(1).
+  void segmentSamplings4(const float* length_m, Sampling* out) const;
+  // beginSegment with the sampling given: `sampling` must be segmentSamplings4's (or
+  // beginSegment's) for length |b - a| computed as (b - a).norm() or as sqrt of (a - b)'s
+  // squared norm, which are the same float. Then identical to beginSegment.
+  void beginSegment(SegmentIntegral& s, const Vec2f& a_ne, const Vec2f& b_ne, float clearance_a_m,
+                    float clearance_b_m, const Sampling& sampling) const;
   bool advanceSegment(SegmentIntegral& s, std::int32_t max_samples) const;
   float segmentValue(const SegmentIntegral& s) const;
   float segmentPartialLowerBound(const SegmentIntegral& s) const;

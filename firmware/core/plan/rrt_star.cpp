@@ -476,6 +476,11 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
     map.segmentCostLowerBounds4(&nb_clear_[i4], clear_new, &nb_len_[i4], &nb_bound_[i4]);
   }
   for (; i4 < m; ++i4) nb_bound_[i4] = map.segmentCostLowerBound(nb_clear_[i4], clear_new, nb_len_[i4]);
+  // Each neighbour's sampling (sample count and 1/n) for beginSegment, computed here four at a
+  // time instead of on the refinement's path, where the square root and two divisions held up
+  // the floor pass that reads them. Fours up to m rounded up: the lengths past m are stale but
+  // finite, their samplings unused.
+  for (std::size_t f = 0; f < m; f += 4) map.segmentSamplings4(&nb_len_[f], &nb_sampling_[f]);
   std::uint64_t risk_free = 0;
   for (std::size_t i = 0; i < m; ++i) {
     const float len = nb_len_[i];
@@ -520,7 +525,8 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
     const std::size_t node = static_cast<std::size_t>(nb_idx_[i]);
     if (nb_level_[i] == 1) {
       nb_level_[i] = 2;
-      map.beginSegment(nb_int_[i], pos_[node], x_new, nb_clear_[i], clear_new);
+      // nb_len_ is sqrt of (pos - x_new)'s squared norm: the length beginSegment would take.
+      map.beginSegment(nb_int_[i], pos_[node], x_new, nb_clear_[i], clear_new, nb_sampling_[i]);
     }
     if (nb_level_[i] == 2) {
       // Risk floors over the whole segment (long segments only), resumed with the new `until`

@@ -250,6 +250,7 @@ class RrtStar {
   std::array<float, kMaxNeighbours> nb_d2_{};
   std::array<float, kMaxNeighbours> nb_len_{};  // sqrt(nb_d2_), once per iteration
   std::array<float, kMaxNeighbours> nb_clear_{};   // clear_ of the neighbour, copied in order
+  std::array<RiskMap::Sampling, kMaxNeighbours> nb_sampling_{};  // of neighbour -> new
   std::array<float, kMaxNeighbours> nb_inc_{};     // exact edge cost once nb_exact_
   std::array<bool, kMaxNeighbours> nb_exact_{};
   // 1: end-clearance bound; 2: risk floors; 3: exact integral (in progress until nb_exact_).

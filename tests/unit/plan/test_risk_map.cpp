@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -313,6 +314,52 @@ TEST_CASE("PLAN-05 clearance bounds on the segment cost hold", "[plan][risk][PLA
   }
   REQUIRE(tight > 100);  // the bound does more than cost >= length
   CAPTURE(free_count);
+}
+
+TEST_CASE("PLAN-05 samplings computed four at a time begin the same integral bit for bit",
+          "[plan][risk][PLAN-05]") {
+  REQUIRE(makeBox(g_grid, Vec2f(0, 0), Vec2f(40, 40), 0.5f));
+  TestRng rng;
+  rng.s = 5151u;
+  randomObstacles(g_grid, rng, 30);
+  REQUIRE(g_risk.setParams(RiskParams{}) == RiskMapError::ok);
+  REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+  int integrals = 0;
+  for (int i = 0; i < 3000; ++i) {
+    Vec2f a[4], b[4];
+    float len[4];
+    for (int l = 0; l < 4; ++l) {
+      a[l] = Vec2f(rng.uniform(0.0f, 39.99f), rng.uniform(0.0f, 39.99f));
+      const float pick = rng.uniform(0.0f, 1.0f);
+      if (pick < 0.05f) {
+        b[l] = a[l];  // no length: n = 0
+      } else if (pick < 0.15f) {
+        // A whole number of half cells along north: where ceil must not round up.
+        const float k = std::floor(rng.uniform(1.0f, 40.0f));
+        b[l] = Vec2f(std::min(a[l].x() + 0.25f * k, 39.99f), a[l].y());
+      } else {
+        b[l] = Vec2f(rng.uniform(0.0f, 39.99f), rng.uniform(0.0f, 39.99f));
+      }
+      len[l] = std::sqrt((a[l] - b[l]).squaredNorm());  // as the planner takes it
+    }
+    RiskMap::Sampling sampling[4];
+    g_risk.segmentSamplings4(len, sampling);
+    for (int l = 0; l < 4; ++l) {
+      uvp::SegmentIntegral plain, given;
+      g_risk.beginSegment(plain, a[l], b[l], 0.0f, 0.0f);
+      g_risk.beginSegment(given, a[l], b[l], 0.0f, 0.0f, sampling[l]);
+      CAPTURE(len[l], plain.n, sampling[l].n);
+      REQUIRE(given.length_m == plain.length_m);
+      REQUIRE(given.n == plain.n);
+      REQUIRE(given.inv_n == plain.inv_n);
+      if (i % 10 == 0) {
+        (void)g_risk.advanceSegment(given, RiskMap::kMaxCostSamples);
+        REQUIRE(g_risk.segmentValue(given) == g_risk.segmentCost(a[l], b[l]));
+        ++integrals;
+      }
+    }
+  }
+  REQUIRE(integrals == 1200);
 }
 
 TEST_CASE("PLAN-05 the four-lane clearance bound equals the scalar one bit for bit",
