@@ -497,22 +497,31 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
   stats_.cost_pruned += risk_free;
   // Floyd's heap construction, O(m): every entry sifted down from the last parent up.
   heap_size = m;
-  heap_[m] = sentinel;
-  // The lower half of the parents has leaves for children: a sift there is at most one swap,
-  // done with selects (a sift's stop mispredicts about every other time). Parent c's children
-  // are leaves when 4c + 3 >= m; the right child may be the sentinel.
-  std::size_t top = m / 2;
-  const std::size_t first_leaf_parent = m / 4;  // == ceil((m - 3) / 4) for m >= 3, 0 below
-  for (; top > first_leaf_parent;) {
-    --top;
-    const std::size_t l = 2 * top + 1;
-    const std::size_t s = l + (heap_[l + 1].key < heap_[l].key ? 1u : 0u);
-    const HeapEntry parent_entry = heap_[top], child = heap_[s];
-    const bool swap = child.key < parent_entry.key;
-    heap_[top] = swap ? child : parent_entry;
-    heap_[s] = swap ? parent_entry : child;
+  // Every sift of the construction runs its node's whole height with selects and no branch on
+  // a key (a sift's stop mispredicts about every other time): where the entry has found its
+  // place the remaining levels rewrite it in place. Slots m .. 2m hold infinite keys, so a
+  // node's children are always readable. O(m) level steps in all, as Floyd's.
+  for (std::size_t pad = m; pad <= 2 * m; ++pad) heap_[pad] = sentinel;
+  for (std::size_t top = m / 2; top-- > 0;) {
+    std::size_t levels = 0;  // the node's height: a function of top and m only
+    for (std::size_t c = top; 2 * c + 1 < m; c = 2 * c + 1) ++levels;
+    const HeapEntry e = heap_[top];
+    std::size_t c = top;
+    for (std::size_t level = 0; level < levels; ++level) {
+      const std::size_t l = 2 * c + 1;
+      const std::size_t s = l + (heap_[l + 1].key < heap_[l].key ? 1u : 0u);
+      const HeapEntry child = heap_[s];
+      // 0 or all ones; the two entries blended as 64-bit words (GCC branches on a struct ?:).
+      const std::uint64_t down = 0u - static_cast<std::uint64_t>(child.key < e.key ? 1u : 0u);
+      std::uint64_t child_bits, e_bits;
+      __builtin_memcpy(&child_bits, &child, sizeof child_bits);
+      __builtin_memcpy(&e_bits, &e, sizeof e_bits);
+      const std::uint64_t up_bits = (child_bits & down) | (e_bits & ~down);
+      __builtin_memcpy(&heap_[c], &up_bits, sizeof up_bits);
+      c = (s & static_cast<std::size_t>(down)) | (c & ~static_cast<std::size_t>(down));
+    }
+    heap_[c] = e;
   }
-  while (top-- > 0) heapSiftDown(top, heap_[top]);
   // Tightens neighbour i's key while it stays <= `until`: from the end-clearance bound -> coarse risk
   // floors -> risk floors (both on segments longer than kFloorMinLengthCells cells) -> the
   // exact integral, evaluated by chunks with the floors bounding its remaining samples; the key

@@ -265,7 +265,10 @@ class RrtStar {
     float key;
     std::uint16_t item;  // neighbour slot
   };
-  std::array<HeapEntry, kMaxNeighbours + 1> heap_{};  // + the sentinel
+  static_assert(sizeof(HeapEntry) == 8, "heap entries are blended as 64-bit words");
+  // The heap, then slots of infinite keys: one past the end while refining (the sentinel), up
+  // to 2m during the construction.
+  std::array<HeapEntry, 2 * kMaxNeighbours + 1> heap_{};
   std::array<Index, kCapacity> stack_{};
   std::array<Index, kCapacity> chain_{};
   Path candidate_{};
