@@ -33,6 +33,16 @@ void randomObstacles(Grid& grid, TestRng& rng, int count) {
     grid.setLabel(c, (rng.next() & 1u) ? CellLabel::occupied : CellLabel::viewed);
   }
 }
+
+// A 40 m x 40 m box at 0.5 m with 30 random obstacle cells from `seed`, refreshed with `p`;
+// rng goes on from there for the test's own draws.
+void randomWorld40(TestRng& rng, std::uint32_t seed, const RiskParams& p) {
+  REQUIRE(makeBox(g_grid, Vec2f(0, 0), Vec2f(40, 40), 0.5f));
+  rng.s = seed;
+  randomObstacles(g_grid, rng, 30);
+  REQUIRE(g_risk.setParams(p) == RiskMapError::ok);
+  REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+}
 }  // namespace
 
 TEST_CASE("PLAN-01 distance transform is exact at cell centres", "[plan][risk][PLAN-01]") {
@@ -318,12 +328,8 @@ TEST_CASE("PLAN-05 clearance bounds on the segment cost hold", "[plan][risk][PLA
 
 TEST_CASE("PLAN-05 samplings computed four at a time begin the same integral bit for bit",
           "[plan][risk][PLAN-05]") {
-  REQUIRE(makeBox(g_grid, Vec2f(0, 0), Vec2f(40, 40), 0.5f));
   TestRng rng;
-  rng.s = 5151u;
-  randomObstacles(g_grid, rng, 30);
-  REQUIRE(g_risk.setParams(RiskParams{}) == RiskMapError::ok);
-  REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+  randomWorld40(rng, 5151u, RiskParams{});
   int integrals = 0;
   for (int i = 0; i < 3000; ++i) {
     Vec2f a[4], b[4];
@@ -364,14 +370,10 @@ TEST_CASE("PLAN-05 samplings computed four at a time begin the same integral bit
 
 TEST_CASE("PLAN-05 the four-lane clearance bound equals the scalar one bit for bit",
           "[plan][risk][PLAN-05]") {
-  REQUIRE(makeBox(g_grid, Vec2f(0, 0), Vec2f(40, 40), 0.5f));
   TestRng rng;
-  rng.s = 4242u;
-  randomObstacles(g_grid, rng, 30);
   RiskParams p;
   p.risk_gain = 10.0f;
-  REQUIRE(g_risk.setParams(p) == RiskMapError::ok);
-  REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+  randomWorld40(rng, 4242u, p);
   int risky = 0;
   for (int i = 0; i < 5000; ++i) {
     float ca[4], len[4], bound[4];
