@@ -469,18 +469,16 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
     nb_clear_[i] = clear_[static_cast<std::size_t>(nb_idx_[i])];
     nb_valid_[i] = (nb_idx_[i] == near) ? 1 : 0;
   }
-  // Whole fours, then the rest one by one (the scratch arrays hold kMaxNeighbours, a multiple of
-  // four, but entries past m are stale).
-  std::size_t i4 = 0;
-  for (; i4 + 4 <= m; i4 += 4) {
-    map.segmentCostLowerBounds4(&nb_clear_[i4], clear_new, &nb_len_[i4], &nb_bound_[i4]);
+  // Four neighbours per call, up to m rounded up to a multiple of four (kMaxNeighbours is one):
+  // the entries past m are stale but finite, and what is computed from them is never read.
+  // The end-clearance bounds, and each neighbour's sampling (sample count and 1/n) for
+  // beginSegment, computed here instead of on the refinement's path, where the square root and
+  // two divisions held up the floor pass that reads them.
+  static_assert(kMaxNeighbours % 4 == 0, "the set-up works in fours");
+  for (std::size_t f = 0; f < m; f += 4) {
+    map.segmentCostLowerBounds4(&nb_clear_[f], clear_new, &nb_len_[f], &nb_bound_[f]);
+    map.segmentSamplings4(&nb_len_[f], &nb_sampling_[f]);
   }
-  for (; i4 < m; ++i4) nb_bound_[i4] = map.segmentCostLowerBound(nb_clear_[i4], clear_new, nb_len_[i4]);
-  // Each neighbour's sampling (sample count and 1/n) for beginSegment, computed here four at a
-  // time instead of on the refinement's path, where the square root and two divisions held up
-  // the floor pass that reads them. Fours up to m rounded up: the lengths past m are stale but
-  // finite, their samplings unused.
-  for (std::size_t f = 0; f < m; f += 4) map.segmentSamplings4(&nb_len_[f], &nb_sampling_[f]);
   std::uint64_t risk_free = 0;
   for (std::size_t i = 0; i < m; ++i) {
     const float len = nb_len_[i];
