@@ -329,9 +329,10 @@ namespace detail {
 // The walk's state between cells. step() moves to the next cell of the chain; callers make
 // exactly plan.steps calls. Kept small (the hot loop's registers are scarce).
 struct SegmentWalker {
-  // `scale` multiplies every index (1: cell indices; sizeof(T): byte offsets into a T array).
-  SegmentWalker(const TracePlan& plan, std::int64_t scale)
-      : idx(plan.first_index * scale),
+  // `scale` multiplies every index and `origin` is added (1, 0: cell indices; sizeof(T) and the
+  // array's address: element addresses, so that a visit needs no address arithmetic).
+  SegmentWalker(const TracePlan& plan, std::int64_t scale, std::int64_t origin)
+      : idx(origin + plan.first_index * scale),
         rem_n(plan.steps_north),
         left(plan.steps),
         diff(plan.diff),
@@ -376,9 +377,9 @@ struct SegmentWalker {
 // east_step). Used when plan.lin_ok (then the count ends at steps_north and never leaves the
 // start/end rectangle); callers make exactly plan.steps calls.
 struct LinearWalker {
-  LinearWalker(const TracePlan& plan, std::int64_t scale)
-      : idx(plan.first_index * scale),
-        base(plan.first_index * scale),
+  LinearWalker(const TracePlan& plan, std::int64_t scale, std::int64_t origin)
+      : idx(origin + plan.first_index * scale),
+        base(origin + plan.first_index * scale),
         x(plan.lin_x0),
         q(plan.lin_q),
         ie(plan.index_step_east * scale),
@@ -399,14 +400,15 @@ struct LinearWalker {
 // The three runs of walkSegmentSplit over one walker type.
 template <typename Walker, typename Before, typename At, typename After>
 __attribute__((always_inline)) inline TraceInfo walkRuns(const TracePlan& plan, std::int32_t split,
-                                                         std::int64_t scale, Before& before,
+                                                         std::int64_t scale, std::int64_t origin,
+                                                         Before& before,
                                                          At& at, After& after) {
   TraceInfo info;
   info.status = plan.status;
   info.clipped_start = plan.clipped_start;
   info.clipped_end = plan.clipped_end;
   const std::int32_t total = plan.steps + 1;
-  Walker w(plan, scale);
+  Walker w(plan, scale, origin);
   // Cell 0 (no step before it), then each run: step, visit.
   const bool first_ok = split > 0 ? before(w.idx) : at(w.idx);
   if (!first_ok) {
@@ -414,17 +416,18 @@ __attribute__((always_inline)) inline TraceInfo walkRuns(const TracePlan& plan, 
     info.stopped = true;
     return info;
   }
-  std::int32_t done = 1;
+  // The runs count down; the cells visited when a visitor stops follow from the run's counter,
+  // so the loop keeps one counter, not two.
 #pragma GCC unroll 2
-  for (std::int32_t c = split - 1; c > 0; --c) {  // the rest of [0, split)
+  for (std::int32_t c = split - 1; c > 0; --c) {  // the rest of [0, split): split - c + 1 cells
     w.step();
-    ++done;
     if (!before(w.idx)) {
-      info.cells = done;
+      info.cells = split - c + 1;
       info.stopped = true;
       return info;
     }
   }
+  std::int32_t done = split > 0 ? split : 1;  // cells visited so far
   if (split > 0 && split < total) {
     w.step();
     ++done;
@@ -434,16 +437,15 @@ __attribute__((always_inline)) inline TraceInfo walkRuns(const TracePlan& plan, 
       return info;
     }
   }
-  for (std::int32_t c = total - done; c > 0; --c) {
+  for (std::int32_t c = total - done; c > 0; --c) {  // the rest: total - c + 1 cells at a stop
     w.step();
-    ++done;
     if (!after(w.idx)) {
-      info.cells = done;
+      info.cells = total - c + 1;
       info.stopped = true;
       return info;
     }
   }
-  info.cells = done;
+  info.cells = total;
   return info;
 }
 }  // namespace detail
@@ -477,13 +479,14 @@ TraceInfo walkSegmentSplit(const TracePlan& plan, std::int32_t split, Before&& b
   auto f = [&](std::int64_t i) __attribute__((always_inline)) {
     return after(static_cast<std::int32_t>(i));
   };
-  if (plan.lin_ok) return detail::walkRuns<detail::LinearWalker>(plan, split, 1, b, a, f);
-  return detail::walkRuns<detail::SegmentWalker>(plan, split, 1, b, a, f);
+  if (plan.lin_ok) return detail::walkRuns<detail::LinearWalker>(plan, split, 1, 0, b, a, f);
+  return detail::walkRuns<detail::SegmentWalker>(plan, split, 1, 0, b, a, f);
 }
 
 // The same walk over the elements of an array indexed like the grid (`cells`, e.g. the
-// Grid's cells): each visitor is `bool f(T& element)`. The walk then advances a byte offset,
-// so a visit costs no index-to-address arithmetic (the hot loop of the occupancy mapper).
+// Grid's cells): each visitor is `bool f(T& element)`. The walk then advances the element's
+// address, so a visit costs no index-to-address arithmetic (the hot loop of the occupancy
+// mapper; against a byte offset added to the array's base per cell, see sdd.md "MAP-15").
 // `cells` must hold geometry.cellCount() elements; same order, runs and bounds as
 // walkSegmentSplit.
 template <typename T, typename Before, typename At, typename After>
@@ -498,16 +501,20 @@ TraceInfo walkSegmentSplitElements(const TracePlan& plan, std::int32_t split, T*
   }
   const std::int32_t total = plan.steps + 1;
   if (split < 0 || split > total) split = total;
-  char* const bytes = reinterpret_cast<char*>(cells);
-  auto elem = [bytes](std::int64_t off) __attribute__((always_inline)) -> T& {
-    return *reinterpret_cast<T*>(bytes + off);
+  // The walkers advance the element's address itself (as an integer), so a visit is a plain
+  // dereference: no add of the array's base per cell.
+  const std::int64_t origin = static_cast<std::int64_t>(reinterpret_cast<std::intptr_t>(cells));
+  auto elem = [](std::int64_t address) __attribute__((always_inline)) -> T& {
+    return *reinterpret_cast<T*>(static_cast<std::intptr_t>(address));
   };
-  auto b = [&](std::int64_t off) __attribute__((always_inline)) { return before(elem(off)); };
-  auto a = [&](std::int64_t off) __attribute__((always_inline)) { return at(elem(off)); };
-  auto f = [&](std::int64_t off) __attribute__((always_inline)) { return after(elem(off)); };
+  auto b = [&](std::int64_t ad) __attribute__((always_inline)) { return before(elem(ad)); };
+  auto a = [&](std::int64_t ad) __attribute__((always_inline)) { return at(elem(ad)); };
+  auto f = [&](std::int64_t ad) __attribute__((always_inline)) { return after(elem(ad)); };
   constexpr std::int64_t kScale = static_cast<std::int64_t>(sizeof(T));
-  if (plan.lin_ok) return detail::walkRuns<detail::LinearWalker>(plan, split, kScale, b, a, f);
-  return detail::walkRuns<detail::SegmentWalker>(plan, split, kScale, b, a, f);
+  if (plan.lin_ok) {
+    return detail::walkRuns<detail::LinearWalker>(plan, split, kScale, origin, b, a, f);
+  }
+  return detail::walkRuns<detail::SegmentWalker>(plan, split, kScale, origin, b, a, f);
 }
 
 // Plans and walks with one visitor `bool visit(std::int32_t linear_index)` for every cell.

@@ -413,3 +413,49 @@ TEST_CASE("MAP-04 the element walk visits the same cells as the index walk",
   }
   CHECK(mismatches == 0);
 }
+
+TEST_CASE("MAP-05 a visitor stopping in any run ends the walk there, both walks, cells counted",
+          "[map][trace][MAP-05]") {
+  GridGeometry geo;
+  REQUIRE(GridGeometry::make(Vec2f(0, 0), Vec2f(20, 20), 0.5f, geo) == GridConfigError::ok);
+  static std::array<Cell, 40 * 40> cells{};
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(-2.0f, 22.0f), f(0.0f, 1.0f);
+  std::int32_t wrong = 0, runs_stopped[3] = {0, 0, 0};
+  for (int i = 0; i < 5000; ++i) {
+    const TracePlan plan = planSegment(geo, Vec2f(u(rng), u(rng)), Vec2f(u(rng), u(rng)), i % 2 == 0);
+    if (plan.status != TraceStatus::ok) continue;
+    const std::int32_t split = stepsToParam(plan, geo, static_cast<double>(f(rng)));
+    const std::int32_t total = plan.cells();
+    const std::int32_t stop_at = std::uniform_int_distribution<std::int32_t>(0, total - 1)(rng);
+    // The run the stopping cell lies in: before [0, split), at split, after (split, total).
+    const std::int32_t s = split < 0 || split > total ? total : split;
+    ++runs_stopped[stop_at < s ? 0 : (stop_at == s ? 1 : 2)];
+    std::vector<std::int32_t> full, by_index, by_element;
+    auto all = [&](std::int32_t k) {
+      full.push_back(k);
+      return true;
+    };
+    walkSegmentSplit(plan, split, all, all, all);
+    auto upto = [&](std::int32_t k) {
+      by_index.push_back(k);
+      return static_cast<std::int32_t>(by_index.size()) <= stop_at;
+    };
+    const TraceInfo a = walkSegmentSplit(plan, split, upto, upto, upto);
+    auto eupto = [&](Cell& c) {
+      by_element.push_back(static_cast<std::int32_t>(&c - cells.data()));
+      return static_cast<std::int32_t>(by_element.size()) <= stop_at;
+    };
+    const TraceInfo b = walkSegmentSplitElements(plan, split, cells.data(), eupto, eupto, eupto);
+    full.resize(static_cast<std::size_t>(stop_at) + 1);
+    if (!a.stopped || !b.stopped || a.cells != stop_at + 1 || b.cells != stop_at + 1 ||
+        by_index != full || by_element != full) {
+      ++wrong;
+    }
+  }
+  CHECK(wrong == 0);
+  // Every run was stopped in, many times.
+  CHECK(runs_stopped[0] > 100);
+  CHECK(runs_stopped[1] > 100);
+  CHECK(runs_stopped[2] > 100);
+}
