@@ -377,19 +377,34 @@ TEST_CASE("MAP-04 the closed-form walk and the stepwise walk both equal the refe
   CHECK(same > ok_plans * 99 / 100);    // and differs only at exact corner ties, if at all
 }
 
+namespace {
+// Random split walks for MAP-04 and MAP-05: a 20 m box at 0.5 m (40 x 40 cells), segments
+// between points up to 2 m outside it, each split at a random parameter (stepsToParam).
+struct RandomSplitWalks {
+  explicit RandomSplitWalks(std::uint32_t seed) : rng(seed) {
+    REQUIRE(GridGeometry::make(Vec2f(0, 0), Vec2f(20, 20), 0.5f, geo) == GridConfigError::ok);
+  }
+  TracePlan next(bool closed_form, std::int32_t& split) {
+    const Vec2f a(u(rng), u(rng)), b(u(rng), u(rng));
+    const TracePlan plan = planSegment(geo, a, b, closed_form);
+    split = stepsToParam(plan, geo, static_cast<double>(f(rng)));
+    return plan;
+  }
+  GridGeometry geo;
+  std::mt19937 rng;
+  std::uniform_real_distribution<float> u{-2.0f, 22.0f}, f{0.0f, 1.0f};
+};
+std::array<Cell, 40 * 40> g_walk_cells{};  // the element walks' array, indexed like the box
+}  // namespace
+
 TEST_CASE("MAP-04 the element walk visits the same cells as the index walk",
           "[map][trace][MAP-04][MAP-12]") {
-  GridGeometry geo;
-  REQUIRE(GridGeometry::make(Vec2f(0, 0), Vec2f(20, 20), 0.5f, geo) == GridConfigError::ok);
-  static std::array<Cell, 40 * 40> cells{};
-  std::mt19937 rng(99);
-  std::uniform_real_distribution<float> u(-2.0f, 22.0f), f(0.0f, 1.0f);
+  RandomSplitWalks walks(99);
+  auto& cells = g_walk_cells;
   std::int32_t mismatches = 0;
   for (int i = 0; i < 5000; ++i) {
-    const Vec2f a(u(rng), u(rng)), b(u(rng), u(rng));
-    const bool closed = i % 2 == 0;
-    const TracePlan plan = planSegment(geo, a, b, closed);
-    const std::int32_t split = stepsToParam(plan, geo, static_cast<double>(f(rng)));
+    std::int32_t split = -1;
+    const TracePlan plan = walks.next(i % 2 == 0, split);
     std::vector<std::int32_t> by_index, by_element;
     auto tag = [&](std::vector<std::int32_t>& out, std::int32_t run) {
       return [&out, run](std::int32_t k) {
@@ -416,18 +431,15 @@ TEST_CASE("MAP-04 the element walk visits the same cells as the index walk",
 
 TEST_CASE("MAP-05 a visitor stopping in any run ends the walk there, both walks, cells counted",
           "[map][trace][MAP-05]") {
-  GridGeometry geo;
-  REQUIRE(GridGeometry::make(Vec2f(0, 0), Vec2f(20, 20), 0.5f, geo) == GridConfigError::ok);
-  static std::array<Cell, 40 * 40> cells{};
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<float> u(-2.0f, 22.0f), f(0.0f, 1.0f);
+  RandomSplitWalks walks(7);
+  auto& cells = g_walk_cells;
   std::int32_t wrong = 0, runs_stopped[3] = {0, 0, 0};
   for (int i = 0; i < 5000; ++i) {
-    const TracePlan plan = planSegment(geo, Vec2f(u(rng), u(rng)), Vec2f(u(rng), u(rng)), i % 2 == 0);
+    std::int32_t split = -1;
+    const TracePlan plan = walks.next(i % 2 == 0, split);
     if (plan.status != TraceStatus::ok) continue;
-    const std::int32_t split = stepsToParam(plan, geo, static_cast<double>(f(rng)));
     const std::int32_t total = plan.cells();
-    const std::int32_t stop_at = std::uniform_int_distribution<std::int32_t>(0, total - 1)(rng);
+    const std::int32_t stop_at = std::uniform_int_distribution<std::int32_t>(0, total - 1)(walks.rng);
     // The run the stopping cell lies in: before [0, split), at split, after (split, total).
     const std::int32_t s = split < 0 || split > total ? total : split;
     ++runs_stopped[stop_at < s ? 0 : (stop_at == s ? 1 : 2)];
