@@ -12,4 +12,6 @@ cmake --build --preset aarch64 -j "$(nproc)"
 # Proof that the binaries really are aarch64, not host ones.
 bin=$(find build-aarch64/tests -maxdepth 1 -type f -executable | head -n 1)
 file "$bin" 2>/dev/null | grep -q aarch64 || { echo "cross: $bin is not an aarch64 binary"; exit 1; }
-ctest --preset aarch64 --no-tests=error
+# Two tests at a time under qemu (2 cores): test_plan alone takes about two thirds of the serial
+# 180 s on a 2.0 GHz build machine.
+ctest --preset aarch64 --no-tests=error -j "$(nproc)"
