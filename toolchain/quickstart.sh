@@ -4,7 +4,8 @@
 #                                     built-in world; prints where the figure and metrics are.
 #   toolchain/quickstart.sh test      set up, build, run the whole test suite: every CTest label
 #                                     (unit, vcan, cross, sim, fuzz) in the default tree, then the
-#                                     unit tests under ASan+UBSan and under TSan.
+#                                     unit tests under ASan+UBSan, and the tests that run threads
+#                                     (label tsan) under TSan.
 # Both are idempotent; a second run only rebuilds what changed.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -32,8 +33,10 @@ case "${1:-}" in
   test)
     build_default
     ctest --preset default --no-tests=error -j "$jobs"
+    # ThreadSanitizer reports races between threads: its tree builds and runs only the tests
+    # that start more than one (label tsan), the rest cannot show it anything.
     for preset in asan tsan; do
-      echo "== unit tests under $preset"
+      echo "== tests under $preset (test preset $preset: labels in CMakePresets.json)"
       cmake --preset "$preset" >/dev/null
       cmake --build --preset "$preset" -j "$jobs"
       ctest --preset "$preset" --no-tests=error -j "$jobs"

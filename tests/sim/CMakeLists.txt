@@ -52,7 +52,8 @@ endif()
 if(TARGET uvp-sim)
   add_test(NAME sim_soak_full_capacity_3h
            COMMAND sh -c "rm -rf '${_out}/soak' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/soak-36.yaml' --quiet --seed 1 --max-time 10800 --out '${_out}/soak' ; '$<TARGET_FILE:check_run>' soak '${_out}/soak' --min-hours 3 --max-step-ms 100")
-  set_tests_properties(sim_soak_full_capacity_3h PROPERTIES LABELS "sim;soak" TIMEOUT 600)
+  # COST: started first by ctest -j (150 s on a 2-core 2.0 GHz machine), beside the short tests.
+  set_tests_properties(sim_soak_full_capacity_3h PROPERTIES LABELS "sim;soak" TIMEOUT 600 COST 150)
 endif()
 
 # MIS-14 / VIEW-25: on the harbor, seed 1, the south end face of the north-south quay is seen by

@@ -9,4 +9,7 @@ if(TARGET uvp-sim AND TARGET uvp-fw)
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_mission.sh $<TARGET_FILE:uvp-sim> $<TARGET_FILE:uvp-fw>
             $<TARGET_FILE:check_run> ${CMAKE_CURRENT_BINARY_DIR}/out 8 0.95
     LABELS sim)
+  # COST: ctest -j starts the longest tests first (a fresh tree has no timing history), so the
+  # minute of this one overlaps the short tests instead of running alone at the end.
+  set_tests_properties(vcan_sim_mission_single_block PROPERTIES COST 70)
 endif()
