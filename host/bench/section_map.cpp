@@ -12,6 +12,9 @@
 //   map.beams_per_s            our insertion rate
 //   map.ns_per_cell            our time per traversed cell (all cells: free, hit, occluded)
 //   map.trace_ns_per_cell      the bare traversal (no map update) over the same segments
+//   map.projected_ns_per_cell  our time per traversed cell from the projected beams (no filter,
+//                              no projection, as the bare traversal); over the bare traversal's:
+//                              map.ns_per_cell_over_trace, map.projected_ns_per_cell_over_trace
 //   map.octomap_beams_per_s    OctoMap insertRay rate
 //   map.speedup_vs_octomap     ratio of the two rates
 //   map.heap_allocs            heap allocations made during our insertion (must be 0)
@@ -34,6 +37,14 @@
 #include "firmware/support/heap_monitor.hpp"
 #include "host/bench/bench_registry.hpp"
 #include "host/common/thread_cpu_time.hpp"
+
+// OctoMap as the distribution ships it: its tree is a class template, and without these
+// declarations this file compiled its own copy of insertRay and the node updates, whose speed
+// moved with the code layout of everything else here (0.19 or 0.27 M beams/s between builds that
+// differed only in unrelated lines, with the same instruction counts under callgrind). Declared
+// extern, the calls go to liboctomap's instantiation, the same machine code in every build.
+extern template class octomap::OcTreeBaseImpl<octomap::OcTreeNode, octomap::AbstractOccupancyOcTree>;
+extern template class octomap::OccupancyOcTreeBase<octomap::OcTreeNode>;
 
 namespace {
 
@@ -137,6 +148,7 @@ void runMap(const uvp::bench::Options& opt, nlohmann::json& out) {
   const double round_s = opt.seconds_per_measurement / kRounds;
   double our_best = 0.0, trace_best = 0.0, octo_best = 0.0;       // beams (cells) per second
   double projected_best = 0.0;  // our insertion of the projected beams OctoMap gets
+  double projected_ns_per_cell = 0.0;  // the same per traversed cell (no filter: as the trace)
   double our_ns_per_cell = 0.0, trace_ns_per_cell = 0.0, filter_ns = 0.0, plan_ns = 0.0;
   std::uint64_t our_beams = 0, octo_beams = 0, allocs = 0, cells_total = 0;
   std::size_t octo_next = 0;
@@ -164,6 +176,7 @@ void runMap(const uvp::bench::Options& opt, nlohmann::json& out) {
     }
     {  // (a') our grid from the projected beams: the same input as OctoMap's (like for like)
       std::uint64_t n = 0;
+      const std::uint64_t cells0 = g_mapper.counters().cells_traversed;
       const std::uint64_t allocs0 = uvp::heap::totalAllocations();
       const double t0 = threadCpuSeconds();
       double dt = 0.0;
@@ -173,7 +186,11 @@ void runMap(const uvp::bench::Options& opt, nlohmann::json& out) {
         dt = threadCpuSeconds() - t0;
       } while (dt < round_s);
       allocs += uvp::heap::totalAllocations() - allocs0;
-      projected_best = std::max(projected_best, static_cast<double>(n) / dt);
+      if (static_cast<double>(n) / dt > projected_best) {
+        projected_best = static_cast<double>(n) / dt;
+        const std::uint64_t cells = g_mapper.counters().cells_traversed - cells0;
+        projected_ns_per_cell = 1e9 * dt / static_cast<double>(cells);
+      }
     }
     {  // (b) the bare traversal of the same segments (plan + walk, trivial visitor)
       std::uint64_t cells = 0;
@@ -248,6 +265,11 @@ void runMap(const uvp::bench::Options& opt, nlohmann::json& out) {
   // what OctoMap is given. The headline figures above include our filter and projection.
   out["map.projected_beams_per_s"] = projected_best;
   out["map.projected_speedup_vs_octomap"] = projected_best / octo_best;
+  // Per traversed cell without the per-beam filter and projection, which the bare traversal
+  // (trace_ns_per_cell: plan + walk) does not do either; and both per-cell figures over it.
+  out["map.projected_ns_per_cell"] = projected_ns_per_cell;
+  out["map.ns_per_cell_over_trace"] = our_ns_per_cell / trace_ns_per_cell;
+  out["map.projected_ns_per_cell_over_trace"] = projected_ns_per_cell / trace_ns_per_cell;
   out["map.cells_per_beam"] = static_cast<double>(cells_total) / static_cast<double>(our_beams);
   out["map.beams"] = our_beams;
   out["map.octomap_beams"] = octo_beams;
