@@ -229,6 +229,7 @@ void FlightApp::handleCommand(const InMissionCommand& cmd) {
     case ExplorerError::bad_sonar:
     case ExplorerError::bad_camera:
     case ExplorerError::bad_vehicle:
+    case ExplorerError::bad_tuning:
     case ExplorerError::not_configured: why = RefusalReason::bad_value; break;
   }
   a = fsm_.apply(MissionCommand::configure, why);

@@ -190,6 +190,8 @@ std::string FirmwareAutonomy::diagnosticsJson() const {
                    {"start_escapes", e.start_escapes}, {"paths_joined", e.paths_joined},
                    {"stale_plan_restarts", e.stale_plan_restarts},
                    {"turn_in_place_holds", e.turn_in_place_holds}, {"planner_errors", e.planner_errors},
+                   {"fresh_returns", e.fresh_returns}, {"fresh_return_holds", e.fresh_return_holds},
+                   {"fresh_return_give_ups", e.fresh_return_give_ups},
                    {"fallback_viewpoints", e.fallback_viewpoints},
                    {"wide_frontier_viewpoints", e.wide_frontier_viewpoints},
                    {"viewpoints_unreachable", e.viewpoints_unreachable},

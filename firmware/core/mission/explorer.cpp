@@ -16,6 +16,9 @@ const char* describe(ExplorerError e) {
       return "camera: need 0 < hfov <= 180 deg, 0 <= min_range < max_range, frame period > 0";
     case ExplorerError::bad_vehicle:
       return "vehicle: radius, max speed and max yaw rate must be finite and > 0";
+    case ExplorerError::bad_tuning:
+      return "tuning: the fresh-return guard needs a finite range, finite clearance, lookahead and "
+             "unmapped distance >= 0, and age and hold limit > 0";
     case ExplorerError::not_configured: return "mission not configured";
   }
   return "invalid error code";
@@ -63,6 +66,13 @@ ExplorerError Explorer::configure(const MissionSpec& spec, GridConfigError& grid
   grid_error = GridConfigError::ok;
   const ExplorerError spec_error = checkSpec(spec);
   if (spec_error != ExplorerError::ok) return spec_error;
+  if (!std::isfinite(tuning_.fresh_return_range_m) ||
+      !std::isfinite(tuning_.fresh_return_clearance_m) || tuning_.fresh_return_clearance_m < 0.0f ||
+      !std::isfinite(tuning_.fresh_return_lookahead_m) || tuning_.fresh_return_lookahead_m < 0.0f ||
+      !std::isfinite(tuning_.fresh_return_unmapped_m) || tuning_.fresh_return_unmapped_m < 0.0f ||
+      tuning_.fresh_return_age_us <= 0 || tuning_.fresh_return_hold_limit_us <= 0) {
+    return ExplorerError::bad_tuning;
+  }
   GridGeometry geometry;
   grid_error = GridGeometry::make(spec.box_origin_ne, spec.box_size_ne, spec.resolution_m, geometry);
   if (grid_error != GridConfigError::ok) return ExplorerError::bad_box;
@@ -100,6 +110,8 @@ ExplorerError Explorer::configure(const MissionSpec& spec, GridConfigError& grid
   grid_error = grid_.configure(geometry);
   if (grid_error != GridConfigError::ok) return ExplorerError::bad_box;
   if (mapper_.configure(mapper, grid_) != MapperConfigError::ok) return ExplorerError::bad_sonar;
+  fresh_filter_ = mapper_.filter();
+  fresh_filter_.resetCounters();
   if (generator_.configure(view) != ViewParamsError::ok) return ExplorerError::bad_camera;
   if (nbv_.configure(tuning_.nbv) != NbvParamsError::ok) return ExplorerError::bad_vehicle;
   if (risk_.setParams(risk) != RiskMapError::ok) return ExplorerError::bad_vehicle;
@@ -138,18 +150,57 @@ ExplorerError Explorer::configure(const MissionSpec& spec, GridConfigError& grid
   seed_ = spec.seed;
   counters_ = ExplorerCounters{};
   sector_centre_rad_ = 0.0f;
+  fresh_count_ = 0;
+  next_fresh_ = 0;
+  fresh_holding_ = false;
   return ExplorerError::ok;
 }
 
 void Explorer::addBeam(const Beam& beam) {
   if (!configured_) return;
   ++counters_.beams_added;
+  noteFreshReturn(beam);
   (void)mapper_.integrateBeam(beam);  // every outcome is counted by the mapper
+}
+
+void Explorer::noteFreshReturn(const Beam& beam) {
+  if (!beam.detected || !(beam.range_m <= tuning_.fresh_return_range_m)) return;
+  // The mapper's filter and projection, so the guard and the map agree on where a return is.
+  ProjectedBeam pb;
+  if (fresh_filter_.apply(beam, pb) != BeamVerdict::accepted) return;
+  fresh_returns_[next_fresh_] = FreshReturn{pb.hit_ne, beam.ping_time_us};
+  next_fresh_ = (next_fresh_ + 1) % kFreshReturns;
+  fresh_count_ = std::min(fresh_count_ + 1, kFreshReturns);
+  ++counters_.fresh_returns;
+}
+
+bool Explorer::freshReturnsAhead(TimeUs now_us, const Pose2& pose) const {
+  const Vec2f bow = headingVector(pose.yaw_rad);
+  const float length_m = tuning_.fresh_return_lookahead_m;
+  const Vec2f run_end = pose.position_ne + length_m * bow;
+  const float reach_m = spec_.vehicle.radius_m + tuning_.fresh_return_clearance_m;
+  std::uint32_t in_the_way = 0;
+  for (std::size_t i = 0; i < fresh_count_; ++i) {  // bound: kFreshReturns
+    const FreshReturn& f = fresh_returns_[i];
+    if (now_us - f.ping_us > tuning_.fresh_return_age_us) continue;
+    const Vec2f rel = f.hit_ne - pose.position_ne;
+    const float along = rel.dot(bow);
+    if (along <= 0.0f) continue;  // abeam or behind: moving on does not bring the vehicle closer
+    // A return on an obstacle the map has is the planner's business (its paths keep the
+    // vehicle circle and margin clear of it); only the walls the map does not show count.
+    if (risk_.clearanceM(f.hit_ne) <= tuning_.fresh_return_unmapped_m) continue;
+    // Distance from the return to the run: to its line beside it, to its end beyond it.
+    const float off = along <= length_m ? std::fabs(rel.x() * bow.y() - rel.y() * bow.x())
+                                        : (f.hit_ne - run_end).norm();
+    if (off < reach_m && ++in_the_way >= tuning_.fresh_return_min_count) return true;
+  }
+  return false;
 }
 
 void Explorer::addBeams(const Beam* beams, std::size_t count) {
   if (!configured_ || beams == nullptr) return;
   counters_.beams_added += count;
+  for (std::size_t i = 0; i < count; ++i) noteFreshReturn(beams[i]);  // bound: count
   (void)mapper_.integrateBeams(beams, count);  // the same outcomes and counts as one by one
 }
 
@@ -746,7 +797,19 @@ void Explorer::planSlice(TimeUs now_us, const Pose2& pose, std::uint32_t planner
   }
 }
 
-float Explorer::guardedSurge(const Pose2& pose, const LosOutput& lo) {
+float Explorer::guardedSurge(TimeUs now_us, const Pose2& pose, const LosOutput& lo) {
+  if (lo.surge_mps > 0.0f && freshReturnsAhead(now_us, pose)) {
+    // A wall the sonar sees now is in the way, whatever the map says (the navigation drifted,
+    // and a counting map needs many detections to turn water it has seen often into a wall):
+    // stop. The vehicle still turns to the LOS heading and goes on once its bow is clear.
+    if (!fresh_holding_) {
+      fresh_holding_ = true;
+      fresh_hold_since_us_ = now_us;
+    }
+    ++counters_.fresh_return_holds;
+    return 0.0f;
+  }
+  fresh_holding_ = false;
   const float err = std::fabs(wrapPi(lo.heading_rad - pose.yaw_rad));
   if (!(lo.surge_mps > 0.0f) || err <= tuning_.aligned_heading_rad) return lo.surge_mps;
   // Still turning towards the path: the vehicle runs along its bow, not along the checked path,
@@ -805,7 +868,16 @@ void Explorer::updateMotion(TimeUs now_us, const Pose2& pose, std::uint32_t plan
                              (run_closest_ne_ - planned_target_.position_ne).norm()) {
         run_closest_ne_ = pose.position_ne;
       }
-      out.surge_mps = guardedSurge(pose, lo);
+      out.surge_mps = guardedSurge(now_us, pose, lo);
+      if (fresh_holding_ && now_us - fresh_hold_since_us_ > tuning_.fresh_return_hold_limit_us) {
+        // Held in front of returns the map does not show for too long: the path leads into
+        // them. Given up as a plan that fails is (MIS-08); the next choice plans on a newer map.
+        ++counters_.fresh_return_give_ups;
+        fresh_holding_ = false;
+        abandonTarget(now_us);
+        out.surge_mps = 0.0f;
+        break;
+      }
       out.heading_rad = lo.heading_rad;
       hold_heading_rad_ = lo.heading_rad;
       if (lo.status == LosStatus::reached && replanning_) {

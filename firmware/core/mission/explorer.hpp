@@ -48,6 +48,7 @@ enum class ExplorerError : std::uint8_t {
   bad_sonar,          // ranges/step/sector out of order or non-finite
   bad_camera,
   bad_vehicle,
+  bad_tuning,         // the fresh-return guard's tuning (MIS-20)
   not_configured,
 };
 const char* describe(ExplorerError e);
@@ -152,6 +153,20 @@ struct ExplorerTuning {
   // Heading error up to which the LOS surge is flown without a check of the run along the bow
   // (MIS-16): within it the vehicle moves along the path it follows.
   float aligned_heading_rad = degToRad(20.0f);
+  // MIS-20, the guard on fresh sonar returns: the detections closer than fresh_return_range_m
+  // are kept for fresh_return_age_us, in the navigation frame of their ping. Those farther than
+  // fresh_return_unmapped_m from every obstacle of the map (risk-map clearance: a wall the map
+  // does not show) are in the way when they lie within vehicle radius + fresh_return_clearance_m
+  // of the straight run of fresh_return_lookahead_m along the bow. While at least
+  // fresh_return_min_count are, the surge is held at 0; after fresh_return_hold_limit_us of
+  // holding, the target is given up. A range <= 0 turns the guard off.
+  float fresh_return_range_m = 4.0f;
+  TimeUs fresh_return_age_us = 6000000;  // > one back-and-forth sweep, the bow is in every sweep
+  std::uint32_t fresh_return_min_count = 3;  // an open-water outlier is one return, a wall many
+  float fresh_return_clearance_m = 0.05f;
+  float fresh_return_lookahead_m = 1.0f;  // the vehicle's stopping distance with margin
+  float fresh_return_unmapped_m = 0.5f;   // two cells: a mapped surface's returns lie within it
+  TimeUs fresh_return_hold_limit_us = 20000000;
 };
 
 // Counters of the explorer's own decisions (the units keep theirs).
@@ -180,6 +195,9 @@ struct ExplorerCounters {
   std::uint64_t face_run_resumes = 0;     // a re-plan on the run's line: the rest flown straight
   std::uint64_t face_run_extensions = 0;  // the face found longer while flown: run on to its end
   std::uint64_t pivot_transits = 0;       // runs entered through known pivots, not an RRT* path
+  std::uint64_t fresh_returns = 0;        // close detections kept for the MIS-20 guard
+  std::uint64_t fresh_return_holds = 0;   // ticks the surge was held at 0 by MIS-20
+  std::uint64_t fresh_return_give_ups = 0;  // targets given up after holding too long (MIS-20)
 };
 
 // The real MissionCore. About 3.5 MB of state: place it in static storage.
@@ -243,7 +261,13 @@ class Explorer final : public MissionCore {
   bool joinFromVehicle(const Pose2& pose);
   // MIS-16: the LOS surge, or 0 while the heading is more than aligned_heading_rad off and the
   // straight run along the bow until aligned is not a valid motion (turn in place instead).
-  float guardedSurge(const Pose2& pose, const LosOutput& lo);
+  // MIS-20 first: 0 while fresh close returns lie in the way of the bow.
+  float guardedSurge(TimeUs now_us, const Pose2& pose, const LosOutput& lo);
+  // MIS-20: keeps the beam's detection when it is accepted and close. O(1).
+  void noteFreshReturn(const Beam& beam);
+  // MIS-20: at least fresh_return_min_count fresh returns lie in the way of the straight run of
+  // fresh_return_lookahead_m along the bow. O(kFreshReturns).
+  bool freshReturnsAhead(TimeUs now_us, const Pose2& pose) const;
   static constexpr std::int32_t kSearchTilesPerSide = 16;  // search lattice: at most 16 x 16 tiles
   // The next search point not yet visited (false when all are); marks it visited.
   bool nextSearchPoint(const Pose2& pose, Vec2f& point);
@@ -317,6 +341,18 @@ class Explorer final : public MissionCore {
   float sector_centre_rad_ = 0.0f;
   RrtStatus last_planner_error_ = RrtStatus::ok;
   ExplorerCounters counters_{};
+  // MIS-20: the newest close detections (a ring: the oldest is replaced) and the hold's start.
+  struct FreshReturn {
+    Vec2f hit_ne{0.0f, 0.0f};  // in the navigation frame of the ping
+    TimeUs ping_us = 0;
+  };
+  static constexpr std::size_t kFreshReturns = 256;  // 9 s of pings at 27 Hz, every one close
+  std::array<FreshReturn, kFreshReturns> fresh_returns_{};
+  std::size_t fresh_count_ = 0;
+  std::size_t next_fresh_ = 0;
+  BeamFilter fresh_filter_{};  // configured as the mapper's, counting apart from the map's
+  bool fresh_holding_ = false;
+  TimeUs fresh_hold_since_us_ = 0;
 };
 
 }  // namespace uvp

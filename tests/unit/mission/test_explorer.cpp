@@ -128,6 +128,21 @@ TEST_CASE("MIS-01 a bad mission spec is refused with a reason", "[mission]") {
   spec.vehicle.max_speed_mps = std::nanf("");
   REQUIRE(g_explorer.configure(spec, ge) == ExplorerError::bad_vehicle);
   REQUIRE(std::string(describe(ExplorerError::bad_sonar)).find("sonar") != std::string::npos);
+  // The fresh-return guard's tuning (MIS-20): each bad field is refused, by name.
+  for (int bad = 0; bad < 6; ++bad) {
+    ExplorerTuning t;
+    if (bad == 0) t.fresh_return_range_m = std::nanf("");
+    if (bad == 1) t.fresh_return_clearance_m = -0.1f;
+    if (bad == 2) t.fresh_return_lookahead_m = INFINITY;
+    if (bad == 3) t.fresh_return_age_us = 0;
+    if (bad == 4) t.fresh_return_hold_limit_us = -1;
+    if (bad == 5) t.fresh_return_unmapped_m = std::nanf("");
+    g_explorer.setTuning(t);
+    CHECK(g_explorer.configure(wallSpec(), ge) == ExplorerError::bad_tuning);
+  }
+  g_explorer.setTuning(ExplorerTuning{});
+  CHECK(std::string(describe(ExplorerError::bad_tuning)).find("fresh-return") != std::string::npos);
+  CHECK(g_explorer.configure(wallSpec(), ge) == ExplorerError::ok);
 }
 
 TEST_CASE("MIS-02 MIS-03 block scene: scan, choose a viewpoint, fly to it, bounded outputs, no heap",
@@ -455,4 +470,65 @@ TEST_CASE("MIS-16 a vehicle still turning onto its path never runs its bow into 
   REQUIRE(pushes >= 2);
   CHECK(unguarded == 0);
   CHECK(c.turn_in_place_holds >= 1);  // the guard was needed, not merely never asked
+}
+
+namespace {
+// MIS-20's scene: the block scene with a navigation jump. Once the vehicle flies a face run
+// within 3.5 m of the block, its reported position falls `jump_m` south of the true one, towards
+// the block's south face, and stays there. The sonar pings from the true pose and reports the
+// navigation pose, as a real one does, so the face is seen `jump_m` closer than the map has it,
+// in cells the map has seen as water many times. Returns the smallest true clearance between the
+// vehicle circle and the block over `ticks` ticks.
+float flyWithNavigationJump(const ExplorerTuning& tuning, float jump_m, int ticks,
+                            ExplorerCounters& counters) {
+  BlockScene scene(tuning);
+  const float radius_m = wallSpec().vehicle.radius_m;
+  float error_m = 0.0f;
+  float min_clearance_m = 1e9f;
+  for (int k = 0; k < ticks; ++k) {
+    NavState truth = scene.v.nav;
+    truth.north_m += error_m;
+    min_clearance_m =
+        std::min(min_clearance_m, scene.block.distance(Vec2f(truth.north_m, truth.east_m)) - radius_m);
+    for (int b = 0; b < 3; ++b) {  // the sweeping sonar, pinging from the true pose
+      Beam beam = idealBeam(truth, scene.sonar.head, scene.block, BlockScene::timeOf(k));
+      beam.pose = scene.v.nav;
+      beam.pose.time_us = BlockScene::timeOf(k);
+      g_explorer.addBeam(beam);
+      scene.sonar.head += scene.sonar.head_dir * degToRad(1.8f);
+      if (std::fabs(scene.sonar.head) > degToRad(60.0f)) scene.sonar.head_dir = -scene.sonar.head_dir;
+    }
+    scene.decide(k, 100);
+    scene.move();
+    if (error_m == 0.0f && g_explorer.counters().targets_reached >= 1 &&
+        g_explorer.activeFaceRun() != nullptr && scene.block.distance(scene.position()) < 3.5f) {
+      error_m = jump_m;
+    }
+  }
+  counters = g_explorer.counters();
+  return min_clearance_m;
+}
+}  // namespace
+
+TEST_CASE("MIS-20 a wall the sonar sees closer than the map shows stops the vehicle before contact",
+          "[mission]") {
+  // A 2.3 m jump on a face run flown at the 2.5 m stand-off: the real face is 0.2 m from the
+  // line, inside the vehicle circle, where the map still shows water.
+  ExplorerTuning off;
+  off.fresh_return_range_m = 0.0f;
+  ExplorerCounters without_guard, with_guard;
+  const float unguarded_m = flyWithNavigationJump(off, 2.3f, 3000, without_guard);
+  const float guarded_m = flyWithNavigationJump(ExplorerTuning{}, 2.3f, 3000, with_guard);
+  INFO("clearance without the guard " << unguarded_m << " m, with it " << guarded_m << " m; holds "
+       << with_guard.fresh_return_holds << ", give-ups " << with_guard.fresh_return_give_ups);
+  CHECK(unguarded_m < 0.0f);  // the scene is a contact without the guard
+  CHECK(without_guard.fresh_return_holds == 0);
+  CHECK(guarded_m > 0.3f);
+  CHECK(with_guard.fresh_return_holds >= 1);
+  // Without the jump the sonar sees the face where the map has it: the guard never acts.
+  ExplorerCounters no_jump;
+  const float no_jump_m = flyWithNavigationJump(ExplorerTuning{}, 0.0f, 3000, no_jump);
+  CHECK(no_jump_m > 0.5f);
+  CHECK(no_jump.fresh_returns > 0);
+  CHECK(no_jump.fresh_return_holds == 0);
 }
