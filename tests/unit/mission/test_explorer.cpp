@@ -472,63 +472,67 @@ TEST_CASE("MIS-16 a vehicle still turning onto its path never runs its bow into 
   CHECK(c.turn_in_place_holds >= 1);  // the guard was needed, not merely never asked
 }
 
-namespace {
-// MIS-20's scene: the block scene with a navigation jump. Once the vehicle flies a face run
-// within 3.5 m of the block, its reported position falls `jump_m` south of the true one, towards
-// the block's south face, and stays there. The sonar pings from the true pose and reports the
-// navigation pose, as a real one does, so the face is seen `jump_m` closer than the map has it,
-// in cells the map has seen as water many times. Returns the smallest true clearance between the
-// vehicle circle and the block over `ticks` ticks.
-float flyWithNavigationJump(const ExplorerTuning& tuning, float jump_m, int ticks,
-                            ExplorerCounters& counters) {
-  BlockScene scene(tuning);
-  const float radius_m = wallSpec().vehicle.radius_m;
-  float error_m = 0.0f;
-  float min_clearance_m = 1e9f;
-  for (int k = 0; k < ticks; ++k) {
-    NavState truth = scene.v.nav;
-    truth.north_m += error_m;
-    min_clearance_m =
-        std::min(min_clearance_m, scene.block.distance(Vec2f(truth.north_m, truth.east_m)) - radius_m);
-    for (int b = 0; b < 3; ++b) {  // the sweeping sonar, pinging from the true pose
-      Beam beam = idealBeam(truth, scene.sonar.head, scene.block, BlockScene::timeOf(k));
-      beam.pose = scene.v.nav;
-      beam.pose.time_us = BlockScene::timeOf(k);
-      g_explorer.addBeam(beam);
-      scene.sonar.head += scene.sonar.head_dir * degToRad(1.8f);
-      if (std::fabs(scene.sonar.head) > degToRad(60.0f)) scene.sonar.head_dir = -scene.sonar.head_dir;
-    }
-    scene.decide(k, 100);
-    scene.move();
-    if (error_m == 0.0f && g_explorer.counters().targets_reached >= 1 &&
-        g_explorer.activeFaceRun() != nullptr && scene.block.distance(scene.position()) < 3.5f) {
-      error_m = jump_m;
-    }
-  }
-  counters = g_explorer.counters();
-  return min_clearance_m;
-}
-}  // namespace
-
-TEST_CASE("MIS-20 a wall the sonar sees closer than the map shows stops the vehicle before contact",
+TEST_CASE("MIS-20 close returns where the map has water stop the vehicle; mapped walls and outliers do not",
           "[mission]") {
-  // A 2.3 m jump on a face run flown at the 2.5 m stand-off: the real face is 0.2 m from the
-  // line, inside the vehicle circle, where the map still shows water.
-  ExplorerTuning off;
-  off.fresh_return_range_m = 0.0f;
-  ExplorerCounters without_guard, with_guard;
-  const float unguarded_m = flyWithNavigationJump(off, 2.3f, 3000, without_guard);
-  const float guarded_m = flyWithNavigationJump(ExplorerTuning{}, 2.3f, 3000, with_guard);
-  INFO("clearance without the guard " << unguarded_m << " m, with it " << guarded_m << " m; holds "
-       << with_guard.fresh_return_holds << ", give-ups " << with_guard.fresh_return_give_ups);
-  CHECK(unguarded_m < 0.0f);  // the scene is a contact without the guard
-  CHECK(without_guard.fresh_return_holds == 0);
-  CHECK(guarded_m > 0.3f);
-  CHECK(with_guard.fresh_return_holds >= 1);
-  // Without the jump the sonar sees the face where the map has it: the guard never acts.
-  ExplorerCounters no_jump;
-  const float no_jump_m = flyWithNavigationJump(ExplorerTuning{}, 0.0f, 3000, no_jump);
-  CHECK(no_jump_m > 0.5f);
-  CHECK(no_jump.fresh_returns > 0);
-  CHECK(no_jump.fresh_return_holds == 0);
+  // The block scene flown until the vehicle moves with open water on the map a metre ahead. Then
+  // a wall appears there that the map does not show (as after a navigation jump): returns 1 m
+  // ahead of the bow, from the vehicle's own pose.
+  BlockScene scene;
+  const ExplorerTuning& tuning = g_explorer.tuning();
+  int k = 0;
+  auto waterAhead = [&]() {
+    const Vec2f ahead = scene.position() + 1.0f * headingVector(scene.v.nav.yaw_rad);
+    return g_explorer.riskMap().clearanceM(ahead) > 2.0f * tuning.fresh_return_unmapped_m;
+  };
+  for (; k < 3000; ++k) {
+    scene.tick(k, 100);
+    if (k > 300 && scene.out.surge_mps > 0.0f && waterAhead()) break;
+  }
+  REQUIRE(k < 3000);
+  CHECK(g_explorer.counters().fresh_return_holds == 0);  // the ideal sonar sees the map's walls
+  const std::uint64_t returns_before = g_explorer.counters().fresh_returns;
+  auto returnsAhead = [&](int n, int tick) {
+    for (int i = 0; i < n; ++i) {
+      Beam b;
+      b.ping_time_us = BlockScene::timeOf(tick);
+      b.pose = scene.v.nav;
+      b.pose.time_us = b.ping_time_us;
+      b.head_bearing_rad = degToRad(-3.0f + 3.0f * static_cast<float>(i % 3));
+      b.detected = true;
+      b.range_m = 1.0f;
+      b.intensity = 200;
+      g_explorer.addBeam(b);
+    }
+  };
+  // One return is an outlier: the vehicle goes on.
+  ++k;
+  scene.sense(k);
+  returnsAhead(1, k);
+  scene.decide(k, 100);
+  CHECK(scene.out.surge_mps > 0.0f);
+  CHECK(g_explorer.counters().fresh_return_holds == 0);
+  // Three are a wall: stop.
+  scene.move();
+  ++k;
+  scene.sense(k);
+  returnsAhead(3, k);
+  scene.decide(k, 100);
+  CHECK(scene.out.surge_mps == 0.0f);
+  CHECK(g_explorer.counters().fresh_return_holds == 1);
+  CHECK(g_explorer.counters().fresh_returns - returns_before >= 4);
+  // Held while they are fresh (the vehicle does not move, so they stay in the way), and on again
+  // once they are older than fresh_return_age_us.
+  const int hold_ticks = static_cast<int>(tuning.fresh_return_age_us / 100000);
+  const int jumped_at = k;
+  int moved_at = -1;
+  for (++k; k < jumped_at + 3 * hold_ticks && moved_at < 0; ++k) {
+    scene.sense(k);
+    scene.decide(k, 100);
+    if (scene.out.surge_mps > 0.0f) moved_at = k;
+    scene.move();
+  }
+  INFO("held " << (moved_at - jumped_at) << " ticks; holds " << g_explorer.counters().fresh_return_holds);
+  CHECK(moved_at >= jumped_at + hold_ticks - 1);
+  CHECK(g_explorer.counters().fresh_return_give_ups == 0);
+  REQUIRE(moved_at > 0);
 }
