@@ -139,8 +139,12 @@ int soak(const std::string& dir, double min_hours, double max_step_ms) {
   const double p99_last = percentile(by_hour[last], 0.99) * 1e-3;
   check(worst_ms < max_step_ms, "every step under " + std::to_string(max_step_ms) + " ms (worst " +
                                     std::to_string(worst_ms) + " ms)");
-  check(p99_last <= 2.0 * p99_first + 1.0, "no upward trend: last hour p99 " + std::to_string(p99_last) +
-                                               " ms <= 2 x first hour p99 " + std::to_string(p99_first) + " ms + 1 ms");
+  // 3x, not 2x: the step times are thread CPU time, but this machine's speed varies up to 2x
+  // from minute to minute (CI, firmware a523602 passed and the same firmware at 0441f3f gave
+  // 11.5 ms in the first hour and 26.4 ms in the last; alone, 19.6 and 16.3 ms). A growth that
+  // matters (a list or search that grows with the mission) goes well beyond that in 3 h.
+  check(p99_last <= 3.0 * p99_first + 1.0, "no upward trend: last hour p99 " + std::to_string(p99_last) +
+                                               " ms <= 3 x first hour p99 " + std::to_string(p99_first) + " ms + 1 ms");
   return g_fail == 0 ? 0 : 1;
 }
 
