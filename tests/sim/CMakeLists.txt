@@ -54,7 +54,8 @@ if(TARGET uvp-sim)
            COMMAND sh -c "rm -rf '${_out}/soak' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/soak-36.yaml' --quiet --seed 1 --max-time 10800 --out '${_out}/soak' ; '$<TARGET_FILE:check_run>' soak '${_out}/soak' --min-hours 3 --max-step-ms 100")
   # RUN_SERIAL: its step-time trend is measured with nothing else running (beside the short
   # tests the first hour's p99 was 11.5 ms and the last's 26.4 ms with firmware that gave 19.6
-  # and 16.3 ms alone).
+  # and 16.3 ms alone). COST 150 (its seconds on a 2-core 2.0 GHz machine) makes a fresh tree,
+  # which has no timing history, schedule it first.
   set_tests_properties(sim_soak_full_capacity_3h PROPERTIES LABELS "sim;soak" TIMEOUT 600 COST 150
                        RUN_SERIAL TRUE)
 endif()
