@@ -11,7 +11,11 @@
 // Keys:
 //   map.beams_per_s            our insertion rate
 //   map.ns_per_cell            our time per traversed cell (all cells: free, hit, occluded)
-//   map.trace_ns_per_cell      the bare traversal (no map update) over the same segments
+//   map.trace_ns_per_cell      the bare traversal (no map update) over the same segments, by the
+//                              closed-form walk the mapper uses
+//   map.stepwise_trace_ns_per_cell  the same by the stepwise Amanatides-Woo walk (the textbook
+//                              traversal); map.ns_per_cell_over_stepwise_trace,
+//                              map.projected_ns_per_cell_over_stepwise_trace
 //   map.projected_ns_per_cell  our time per traversed cell from the projected beams (no filter,
 //                              no projection, as the bare traversal); over the bare traversal's:
 //                              map.ns_per_cell_over_trace, map.projected_ns_per_cell_over_trace
@@ -150,6 +154,7 @@ void runMap(const uvp::bench::Options& opt, nlohmann::json& out) {
   double projected_best = 0.0;  // our insertion of the projected beams OctoMap gets
   double projected_ns_per_cell = 0.0;  // the same per traversed cell (no filter: as the trace)
   double our_ns_per_cell = 0.0, trace_ns_per_cell = 0.0, filter_ns = 0.0, plan_ns = 0.0;
+  double stepwise_best = 0.0, stepwise_ns_per_cell = 0.0;  // (b'): cells per second, ns per cell
   std::uint64_t our_beams = 0, octo_beams = 0, allocs = 0, cells_total = 0;
   std::size_t octo_next = 0;
   volatile std::int32_t last_visited = 0;  // a store per cell keeps the bare walk from being elided
@@ -211,6 +216,28 @@ void runMap(const uvp::bench::Options& opt, nlohmann::json& out) {
         trace_ns_per_cell = 1e9 * dt / static_cast<double>(cells);
       }
     }
+    {  // (b') the same bare traversal by the stepwise Amanatides-Woo walk, the textbook
+       // traversal the issue prices at two compares and an add per cell (the mapper walks the
+       // closed form of (b) whenever the plan proves it valid)
+      std::uint64_t cells = 0;
+      auto visit = [&](std::int32_t idx) {
+        last_visited = idx;
+        return true;
+      };
+      const double t0 = threadCpuSeconds();
+      double dt = 0.0;
+      do {
+        for (const Seg& sg : segs) {
+          const uvp::TracePlan plan = uvp::planSegment(geo, sg.origin, sg.reach, false);
+          cells += static_cast<std::uint64_t>(uvp::walkSegmentSplit(plan, -1, visit, visit, visit).cells);
+        }
+        dt = threadCpuSeconds() - t0;
+      } while (dt < round_s);
+      if (static_cast<double>(cells) / dt > stepwise_best) {
+        stepwise_best = static_cast<double>(cells) / dt;
+        stepwise_ns_per_cell = 1e9 * dt / static_cast<double>(cells);
+      }
+    }
     {  // (d) the parts: beam filter + projection alone, traversal set-up alone
       uvp::BeamFilter f2;
       (void)f2.configure(params.sonar, params.filter, params.mission_depth_m);
@@ -270,6 +297,10 @@ void runMap(const uvp::bench::Options& opt, nlohmann::json& out) {
   out["map.projected_ns_per_cell"] = projected_ns_per_cell;
   out["map.ns_per_cell_over_trace"] = our_ns_per_cell / trace_ns_per_cell;
   out["map.projected_ns_per_cell_over_trace"] = projected_ns_per_cell / trace_ns_per_cell;
+  // The textbook stepwise walk over the same segments, and our per-cell figures over it.
+  out["map.stepwise_trace_ns_per_cell"] = stepwise_ns_per_cell;
+  out["map.ns_per_cell_over_stepwise_trace"] = our_ns_per_cell / stepwise_ns_per_cell;
+  out["map.projected_ns_per_cell_over_stepwise_trace"] = projected_ns_per_cell / stepwise_ns_per_cell;
   out["map.cells_per_beam"] = static_cast<double>(cells_total) / static_cast<double>(our_beams);
   out["map.beams"] = our_beams;
   out["map.octomap_beams"] = octo_beams;

@@ -27,6 +27,16 @@ if(TARGET uvp-sim)
   target_link_libraries(check_run PRIVATE nlohmann_json::nlohmann_json uvp_host_flags)
   set_target_properties(check_run PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 
+  # uvp-bench runs end to end on a short budget (0.05 s per measurement, about a second in
+  # all): every figure finite, the map keys issue 3 names there, and no heap allocation in any
+  # measured section (map.heap_allocs, cycle.full_nodes_heap_allocs, memory.*). The figures
+  # themselves are read by people, never asserted.
+  if(TARGET uvp-bench)
+    add_test(NAME bench_runs_without_heap_use
+             COMMAND sh -c "mkdir -p '${_out}' && '$<TARGET_FILE:uvp-bench>' --seconds 0.05 > '${_out}/bench.json' && '$<TARGET_FILE:check_run>' bench '${_out}/bench.json'")
+    set_tests_properties(bench_runs_without_heap_use PROPERTIES LABELS bench TIMEOUT 120)
+  endif()
+
   # (a) The firmware flies the single block in-process (issue 7): complete, no collision,
   # coverage >= 0.95 from ground truth. A few seconds of wall time.
   add_test(NAME sim_mission_single_block

@@ -6,9 +6,11 @@
 //   check_run same-labels A.labels.pgm B.labels.pgm
 //   check_run replay-identical REPLAY.json   (every recorded firmware frame was reproduced)
 //   check_run soak DIR --min-hours H --max-step-ms M   (a long run: issue 8's soak criteria)
+//   check_run bench BENCH.json               (uvp-bench output: keys there, finite, no heap use)
 //
 // Prints one PASS/FAIL line per check; exit 0 when all pass, 1 when one fails, 2 for bad input.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -150,6 +152,31 @@ int soak(const std::string& dir, double min_hours, double max_step_ms) {
 
 }  // namespace
 
+// A uvp-bench JSON object (host/bench): the keys issue 3 names are there, every figure is a
+// finite number (a NaN or an infinity means a measurement divided by zero), and every
+// `*heap_allocs*` figure is 0. Speeds are not checked: timing is never a test assertion.
+int bench(const std::string& path) {
+  nlohmann::json j;
+  if (!readJson(path, j)) return 2;
+  for (const char* k : {"map.beams_per_s", "map.ns_per_cell", "map.octomap_beams_per_s",
+                        "map.speedup_vs_octomap", "map.trace_ns_per_cell", "map.stepwise_trace_ns_per_cell"}) {
+    check(j.contains(k) && j[k].is_number() && j[k].get<double>() > 0.0, std::string(k) + " present and > 0");
+  }
+  check(j.contains("map.heap_allocs"), "map.heap_allocs present");
+  int numbers = 0, bad = 0;
+  for (const auto& [k, v] : j.items()) {
+    if (!v.is_number()) continue;
+    ++numbers;
+    if (!std::isfinite(v.get<double>())) {
+      std::printf("  %s is not finite\n", k.c_str());
+      ++bad;
+    }
+    if (k.find("heap_allocs") != std::string::npos) check(v.get<double>() == 0.0, k + " == 0");
+  }
+  check(numbers > 0 && bad == 0, std::to_string(numbers) + " figures, " + std::to_string(bad) + " not finite");
+  return g_fail == 0 ? 0 : 1;
+}
+
 int main(int argc, char** argv) {
   std::vector<std::string> a(argv + 1, argv + argc);
   if (a.size() >= 2 && a[0] == "metrics") {
@@ -235,12 +262,15 @@ int main(int argc, char** argv) {
       check(differ == 0, "every cell label equal: " + std::to_string(differ) + " of " + std::to_string(pa.size()) +
                              " cells differ" + where);
     }
+  } else if (a.size() == 2 && a[0] == "bench") {
+    return bench(a[1]);
   } else if (a.size() == 6 && a[0] == "soak" && a[2] == "--min-hours" && a[4] == "--max-step-ms") {
     return soak(a[1], std::stod(a[3]), std::stod(a[5]));
   } else {
     std::cerr << "usage: check_run metrics FILE [--end-reason R] [--max-collisions N] [--min-coverage X] [--min-views X] [--all-structures]\n"
                  "       check_run same-labels A.pgm B.pgm\n"
-                 "       check_run soak DIR --min-hours H --max-step-ms M\n";
+                 "       check_run soak DIR --min-hours H --max-step-ms M\n"
+                 "       check_run bench BENCH.json\n";
     return 2;
   }
   return g_fail == 0 ? 0 : 1;
