@@ -201,6 +201,8 @@ std::string FirmwareAutonomy::diagnosticsJson() const {
                    {"face_run_resumes", e.face_run_resumes},
                    {"face_run_extensions", e.face_run_extensions},
                    {"pivot_transits", e.pivot_transits},
+                   {"line_start_pivots", e.line_start_pivots},
+                   {"neighbour_cut_lines", e.neighbour_cut_lines},
                    {"phase", static_cast<int>(impl_->explorer.phase())},
                    {"last_planner_error", describe(impl_->explorer.lastPlannerError())},
                    {"viewpoints_left", impl_->explorer.viewpoints().size()}};

@@ -98,8 +98,18 @@ if(TARGET uvp-sim)
   # flown to on their own, RRT* paths into the gaps between the blocks).
   add_test(NAME sim_run_repeat_dropped_views
            COMMAND sh -c "rm -rf '${_out}/run-repeat' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/blocks4.yaml' --quiet --seed 6 --out '${_out}/run-repeat' && grep -Eq '\"run_repeats_dropped\": *[1-9]' '${_out}/run-repeat/autonomy.json' && '$<TARGET_FILE:check_run>' metrics '${_out}/run-repeat/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98 --min-views 0.90")
+  # MIS-19: a run whose line was cut at its start (the quay's reflex corner) is entered by a turn
+  # in place on the line's start: harbor seed 1 reaches views >= 0.90 (0.923 measured; 0.896 when
+  # the vehicle rounded the corner onto the line and converged on it at 5 to 15 deg).
+  add_test(NAME sim_harbor_cut_line_pivot_views
+           COMMAND sh -c "rm -rf '${_out}/harbor-pivot' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/harbor.yaml' --quiet --seed 1 --out '${_out}/harbor-pivot' && grep -Eq '\"line_start_pivots\": *[1-9]' '${_out}/harbor-pivot/autonomy.json' && '$<TARGET_FILE:check_run>' metrics '${_out}/harbor-pivot/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98 --min-views 0.90")
+  # MIS-19, the other side: on blocks4 a line cut at its start by the neighbouring block across
+  # a gap is entered without the turn in place (seed 5: one such line met, no pivot flown).
+  add_test(NAME sim_blocks4_no_gap_pivots
+           COMMAND sh -c "rm -rf '${_out}/blocks4-gaps' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/blocks4.yaml' --quiet --seed 5 --out '${_out}/blocks4-gaps' && grep -Eq '\"neighbour_cut_lines\": *[1-9]' '${_out}/blocks4-gaps/autonomy.json' && grep -Eq '\"line_start_pivots\": *0[,}]' '${_out}/blocks4-gaps/autonomy.json' && '$<TARGET_FILE:check_run>' metrics '${_out}/blocks4-gaps/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98")
   set_tests_properties(sim_face_runs_views sim_harbor_harsh_no_repeated_run sim_pivot_transit_views
-                       sim_run_repeat_dropped_views PROPERTIES LABELS sim TIMEOUT 300)
+                       sim_run_repeat_dropped_views sim_harbor_cut_line_pivot_views
+                       sim_blocks4_no_gap_pivots PROPERTIES LABELS sim TIMEOUT 300)
 endif()
 
 # Unseen worlds (issue 4): outlines the method was not tuned on. In-process, seed 1 each: the

@@ -66,7 +66,7 @@ void LosController::stop() {
   failure_ = LosFailure::none;
 }
 
-LosError LosController::follow(const Path& path, float final_heading_rad) {
+LosError LosController::follow(const Path& path, float final_heading_rad, const PivotMask* pivots) {
   status_ = LosStatus::idle;
   failure_ = LosFailure::none;
   if (path.points_ne.empty()) return LosError::empty_path;
@@ -76,8 +76,15 @@ LosError LosController::follow(const Path& path, float final_heading_rad) {
   if (std::isinf(final_heading_rad)) return LosError::non_finite;
   points_.clear();
   arc_m_.clear();
-  for (const Vec2f& p : path.points_ne) {
-    if (!points_.empty() && (p - points_.back()).norm() < kMergeM) continue;
+  pivots_.reset();
+  for (std::size_t k = 0; k < path.points_ne.size(); ++k) {  // bound: the path's capacity
+    const Vec2f& p = path.points_ne[k];
+    const bool pivot = pivots != nullptr && (*pivots)[k];
+    if (!points_.empty() && (p - points_.back()).norm() < kMergeM) {
+      if (pivot) pivots_[points_.size() - 1] = true;  // merged into the waypoint kept
+      continue;
+    }
+    if (pivot) pivots_[points_.size()] = true;
     const float arc = points_.empty() ? 0.0f : arc_m_.back() + (p - points_.back()).norm();
     (void)points_.push_back(p);  // cannot fail: same capacity as the path
     (void)arc_m_.push_back(arc);
@@ -91,15 +98,16 @@ LosError LosController::follow(const Path& path, float final_heading_rad) {
   stall_s_ = 0.0f;
   turn_s_ = 0.0f;
   integral_ = 0.0f;
+  pivot_turning_ = false;
   status_ = LosStatus::following;
   return LosError::ok;
 }
 
-LosController::Projection LosController::project(const Vec2f& p) const {
+LosController::Projection LosController::project(const Vec2f& p, std::size_t last_segment) const {
   Projection best;
   best.segment = segment_;
   float best_d2 = -1.0f;
-  const std::size_t last_seg = points_.size() - 2;
+  const std::size_t last_seg = last_segment < points_.size() - 2 ? last_segment : points_.size() - 2;
   // Forward window: the vehicle cannot move farther than this between two updates.
   const float window_end = last_along_m_ + 2.0f * params_.lookahead_m + 10.0f;
   for (std::size_t j = segment_; j <= last_seg; ++j) {
@@ -148,6 +156,13 @@ float LosController::maxCornerAhead(float from_m, float to_m) const {
   return worst;
 }
 
+std::size_t LosController::nextPivot() const {
+  for (std::size_t i = segment_ + 1; i + 1 < points_.size(); ++i) {  // bound: the path's points
+    if (pivots_[i]) return i;
+  }
+  return 0;
+}
+
 LosOutput LosController::finish(LosOutput out) {
   out.status = status_;
   out.failure = failure_;
@@ -186,9 +201,12 @@ LosOutput LosController::update(const Pose2& pose, float dt_s) {
   const float total_m = arc_m_.back();
   const float dist_end = (end - p).norm();
 
+  // A pivot ahead bounds the projection: the vehicle is on the legs before it until it has
+  // turned there, however close the next leg passes.
+  const std::size_t pivot = points_.size() >= 2 ? nextPivot() : 0;
   if (points_.size() >= 2) {
     const std::size_t previous_segment = segment_;
-    const Projection proj = project(p);
+    const Projection proj = project(p, pivot > 0 ? pivot - 1 : points_.size());
     segment_ = proj.segment;
     last_along_m_ = proj.along_m;
     if (segment_ != previous_segment) integral_ = 0.0f;  // new leg: a new steady state
@@ -248,9 +266,39 @@ LosOutput LosController::update(const Pose2& pose, float dt_s) {
     return finish(out);
   }
 
-  // LOS: towards the point one lookahead further along the path.
+  // Pivot: stop on it, turn in place to the next leg, then go on along that leg.
+  float dist_stop = dist_end;  // where the vehicle must stop next: the end or a pivot
+  if (pivot > 0) {
+    dist_stop = (points_[pivot] - p).norm();
+    if (!pivot_turning_ && dist_stop <= params_.position_tolerance_m) {
+      pivot_turning_ = true;
+      turn_s_ = 0.0f;
+    }
+    if (pivot_turning_) {
+      const float leg = headingOf(points_[pivot + 1] - points_[pivot]);
+      out.heading_rad = leg;
+      out.surge_mps = 0.0f;
+      stall_s_ = 0.0f;  // turning is not a stall
+      turn_s_ += dt_s;
+      if (absF(wrapPi(pose.yaw_rad - leg)) <= params_.heading_tolerance_rad) {
+        pivot_turning_ = false;  // the next update projects onto the next leg
+        segment_ = pivot;
+        last_along_m_ = arc_m_[pivot];
+        best_along_m_ = arc_m_[pivot];
+        integral_ = 0.0f;
+      } else if (turn_s_ > params_.final_turn_timeout_s) {
+        status_ = LosStatus::failed;
+        failure_ = LosFailure::turn_timeout;
+      }
+      return finish(out);
+    }
+  }
+
+  // LOS: towards the point one lookahead further along the path (not beyond a pivot).
   const float delta = params_.lookahead_m;
-  const Vec2f target = pointAt(out.along_track_m + delta);
+  float look_m = out.along_track_m + delta;
+  if (pivot > 0 && look_m > arc_m_[pivot]) look_m = arc_m_[pivot];
+  const Vec2f target = pointAt(look_m);
   const Vec2f chord = target - p;
   float psi = 0.0f;
   if (chord.norm() > 1.0e-3f) {
@@ -285,7 +333,7 @@ LosOutput LosController::update(const Pose2& pose, float dt_s) {
     if (corner_cap < surge) surge = corner_cap;
     const float end_cap =
         params_.approach_m > 0.0f
-            ? vmin + (vmax - vmin) * clampF(dist_end / params_.approach_m, 0.0f, 1.0f)
+            ? vmin + (vmax - vmin) * clampF(dist_stop / params_.approach_m, 0.0f, 1.0f)
             : vmax;
     if (end_cap < surge) surge = end_cap;
   }

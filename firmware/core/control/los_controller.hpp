@@ -5,14 +5,17 @@
 // the progress along the path never jumps back), take the point `lookahead_m` further along the
 // path, steer towards it (plus an optional integral term against a steady current, as in
 // integral LOS), and choose a surge that respects the speed limit and slows for large heading
-// errors, for sharp corners ahead and for the end of the path. At the end: stop, turn in place
-// to the final heading, report reached. Failure: no progress along the path for a time, too far
+// errors, for sharp corners ahead and for the end of the path. At a waypoint the caller marks
+// as a pivot the vehicle does not round the corner: it stops on the waypoint and turns in place
+// to the next leg's heading first. At the end: stop, turn in place to the final heading, report
+// reached. Failure: no progress along the path for a time, too far
 // off the path, or the final turn not completing in time.
 //
 // Pure and allocation-free: the path is copied into the object (fixed capacity). O(path points)
 // per update at worst (bounded by config::kMaxPathPoints). Not thread-safe.
 #pragma once
 
+#include <bitset>
 #include <cstdint>
 
 #include "firmware/config/uvp_config.hpp"
@@ -67,6 +70,9 @@ struct LosOutput {
 
 class LosController {
  public:
+  // Waypoints of a path (by index into Path::points_ne) to be turned at in place.
+  using PivotMask = std::bitset<config::kMaxPathPoints>;
+
   // Validates and adopts parameters (bad_params and no change otherwise). O(1).
   LosError setParams(const LosParams& params);
   const LosParams& params() const { return params_; }
@@ -75,7 +81,11 @@ class LosController {
   // waypoint is joined from the pose of the first update. `final_heading_rad`: heading to turn
   // to at the end; NaN means none (reached on arrival). Errors leave the controller idle.
   // O(path points).
-  LosError follow(const Path& path, float final_heading_rad);
+  // `pivots` (optional): marked waypoints other than the first and the last are pivots: the
+  // vehicle stops within position_tolerance_m of it (the lookahead does not pass it), turns in
+  // place to the next leg's heading within heading_tolerance_rad (failure turn_timeout after
+  // final_turn_timeout_s), and goes on along that leg.
+  LosError follow(const Path& path, float final_heading_rad, const PivotMask* pivots = nullptr);
   // Stops: status idle, zero surge.
   void stop();
 
@@ -91,7 +101,10 @@ class LosController {
     float along_m = 0.0f;
     float cross_m = 0.0f;
   };
-  Projection project(const Vec2f& p) const;
+  Projection project(const Vec2f& p, std::size_t last_segment) const;
+  // The first pivot after the current segment (not the last waypoint), or 0 when there is none.
+  // O(points).
+  std::size_t nextPivot() const;
   Vec2f pointAt(float along_m) const;
   float maxCornerAhead(float from_m, float to_m) const;
   LosOutput finish(LosOutput out);
@@ -111,6 +124,8 @@ class LosController {
   float turn_s_ = 0.0f;
   float integral_ = 0.0f;
   float last_heading_rad_ = 0.0f;
+  PivotMask pivots_{};          // by index into points_ (after merging)
+  bool pivot_turning_ = false;  // stopped on a pivot, turning to the next leg
 };
 
 }  // namespace uvp

@@ -607,8 +607,39 @@ bool Explorer::withinRunLine(std::size_t run, const Vec2f& p_ne) const {
   return tau >= margin_m && tau <= length_m - margin_m;
 }
 
+void Explorer::markPivots(const Path& path, LosController::PivotMask& pivots) {
+  // MIS-19: a run whose line was cut short of its lead starts within camera range of the wall
+  // ahead. Rounding the corner onto the line there, the vehicle converged on it at 5 to 15 deg
+  // over its first metres, camera on the face (harbor: 294 of 436 oblique frames on run lines);
+  // turning in place on the line's start puts it on the line square. Only where the cut is the
+  // run's own structure (a reflex corner) or no structure (the box's edge): at a line cut by a
+  // neighbouring structure across a gap (blocks4) the turn gained nothing on default noise
+  // (views 0.835 -> 0.831, seeds 1-10) and harsh-noise missions ran into the time limit with it.
+  pivots.reset();
+  if (!run_active_ || !face_run_.cut_start) return;
+  const float res = grid_.geometry().resolution_m;
+  const Vec2f refused = face_run_.line_start_ne - res * headingVector(face_run_.heading_rad);
+  std::uint16_t own = objects_.structureOf(target_.target);
+  if (own == kNoStructure) own = objects_.structureOf(target_.anchor);
+  if (classifyLineCut(grid_, objects_, refused, own, tuning_.face_run.line_clearance_m + res) ==
+      LineCut::neighbour) {
+    ++counters_.neighbour_cut_lines;
+    return;
+  }
+  const auto& pts = path.points_ne;
+  for (std::size_t i = 1; i + 1 < pts.size() && i < pivots.size(); ++i) {  // bound: path points
+    if ((pts[i] - face_run_.line_start_ne).norm() >= 1.0e-3f) continue;
+    const float turn = std::fabs(wrapPi(headingOf(pts[i + 1] - pts[i]) - headingOf(pts[i] - pts[i - 1])));
+    pivots[i] = turn > tuning_.run_pivot_turn_rad;
+    return;
+  }
+}
+
 bool Explorer::adoptStraightPath(const Path& path) {
-  if (los_.follow(path, NAN) != LosError::ok) return false;  // the path flown stays as it was
+  LosController::PivotMask pivots;
+  markPivots(path, pivots);
+  if (los_.follow(path, NAN, &pivots) != LosError::ok) return false;
+  if (pivots.any()) ++counters_.line_start_pivots;  // the path flown stays as it was
   flown_path_ = path;
   replanning_ = false;
   motion_ = Motion::following;
@@ -785,7 +816,10 @@ void Explorer::planSlice(TimeUs now_us, const Pose2& pose, std::uint32_t planner
     // A run ends at its exit, where the next target decides the heading.
     const float final_heading = (target_is_search_ || run_active_) ? NAN : target_.heading_rad;
     replanning_ = false;
-    if (los_.follow(flown_path_, final_heading) == LosError::ok) {
+    LosController::PivotMask pivots;
+    markPivots(flown_path_, pivots);
+    if (los_.follow(flown_path_, final_heading, &pivots) == LosError::ok) {
+      if (pivots.any()) ++counters_.line_start_pivots;
       motion_ = Motion::following;
       ++counters_.paths_flown;
     } else {

@@ -135,6 +135,10 @@ struct ExplorerTuning {
   // camera and the LOS lookahead; the other fields are used as given.
   bool face_runs = true;
   FaceRunParams face_run{};
+  // MIS-19: the vehicle turns in place onto a run's line at its start when the line was cut
+  // there by the run's own structure or by none (not by a neighbouring one) and the path turns
+  // onto it by more than this; pi: never.
+  float run_pivot_turn_rad = degToRad(30.0f);
   // Search (MIS-04): the box is tiled (tiles of search_spacing_m, at most 16 a side); a tile's
   // centre is visited only while at least search_min_unseen_fraction of the cells within
   // search_radius_m of it are still unseen (half the sonar's default range: from the centre the
@@ -198,6 +202,8 @@ struct ExplorerCounters {
   std::uint64_t fresh_returns = 0;        // close detections kept for the MIS-20 guard
   std::uint64_t fresh_return_holds = 0;   // ticks the surge was held at 0 by MIS-20
   std::uint64_t fresh_return_give_ups = 0;  // targets given up after holding too long (MIS-20)
+  std::uint64_t line_start_pivots = 0;    // paths flown with a turn in place onto a cut run line (MIS-19)
+  std::uint64_t neighbour_cut_lines = 0;  // cut run lines entered without it: cut by another structure
 };
 
 // The real MissionCore. About 3.5 MB of state: place it in static storage.
@@ -248,6 +254,10 @@ class Explorer final : public MissionCore {
   // Hands a path built here (not by the planner) to the LOS, final heading free; false, with
   // the flown path unchanged, when the LOS refuses it.
   bool adoptStraightPath(const Path& path);
+  // The LOS pivots of a path about to be flown (MIS-19): a run's line start, when the line was
+  // cut there and the path turns onto it by more than run_pivot_turn_rad; not at a line cut by a
+  // neighbouring structure (classifyLineCut, counted). O(path points + (2 * 2 m / res + 1)^2).
+  void markPivots(const Path& path, LosController::PivotMask& pivots);
   // p projects onto recent run `run`'s line at least the lead in from both ends. O(1).
   bool withinRunLine(std::size_t run, const Vec2f& p_ne) const;
   // From a known pivot to the run's entry through known pivots, when they connect: flown at once.

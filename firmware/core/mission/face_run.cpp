@@ -237,6 +237,7 @@ FaceRunStatus planFaceRun(const Grid& grid, const RiskMap& risk, const Viewpoint
   };
   run.entry_ne = run.line_start_ne;
   run.exit_ne = run.line_end_ne;
+  run.cut_start = tau_start > tau_lo;
   Vec2f pivot;
   if (choosePivot(tau_start > tau_lo, c0, run.line_start_ne, -u_fit, pivot)) {
     run.entry_ne = pivot;
@@ -250,6 +251,48 @@ FaceRunStatus planFaceRun(const Grid& grid, const RiskMap& risk, const Viewpoint
   run.face_length_m = length_m;
   run.wall_samples = fit.count;
   return FaceRunStatus::ok;
+}
+
+const char* describe(LineCut c) {
+  switch (c) {
+    case LineCut::no_structure: return "no structure near the cut (box edge or outliers)";
+    case LineCut::own_structure: return "cut by the run's own structure";
+    case LineCut::neighbour: return "cut by another structure";
+  }
+  return "unknown";
+}
+
+LineCut classifyLineCut(const Grid& grid, const ObjectMap& objects, const Vec2f& refused_ne,
+                        std::uint16_t own, float reach_m) {
+  if (!grid.configured() || !isFinite(refused_ne) || !std::isfinite(reach_m) || !(reach_m > 0.0f)) {
+    return LineCut::no_structure;
+  }
+  const GridGeometry& geo = grid.geometry();
+  const CellCoord lo = geo.cellOf(refused_ne - Vec2f(reach_m, reach_m));
+  const CellCoord hi = geo.cellOf(refused_ne + Vec2f(reach_m, reach_m));
+  const std::int32_t n0 = std::max<std::int32_t>(0, lo.north);
+  const std::int32_t e0 = std::max<std::int32_t>(0, lo.east);
+  const std::int32_t n1 = std::min<std::int32_t>(geo.cells_north - 1, hi.north);
+  const std::int32_t e1 = std::min<std::int32_t>(geo.cells_east - 1, hi.east);
+  const auto& structures = objects.structures();
+  float best_sq = INFINITY;
+  std::uint16_t nearest = kNoStructure;
+  // Bounded by the window, clamped to the box on both axes.
+  for (std::int32_t n = n0; n <= n1; ++n) {
+    for (std::int32_t e = e0; e <= e1; ++e) {
+      const CellCoord c{n, e};
+      if (!isObstacle(grid.cell(c).label)) continue;
+      const std::uint16_t id = objects.structureOf(c);
+      if (id == kNoStructure || id >= structures.size() || structures[id].ignored) continue;
+      const float d_sq = (geo.centreOf(c) - refused_ne).squaredNorm();
+      if (d_sq < best_sq) {
+        best_sq = d_sq;
+        nearest = id;
+      }
+    }
+  }
+  if (nearest == kNoStructure) return LineCut::no_structure;
+  return (own != kNoStructure && own == nearest) ? LineCut::own_structure : LineCut::neighbour;
 }
 
 }  // namespace uvp

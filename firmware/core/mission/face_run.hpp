@@ -30,6 +30,7 @@
 #include "firmware/core/common/geometry.hpp"
 #include "firmware/core/common/grid.hpp"
 #include "firmware/core/plan/risk_map.hpp"
+#include "firmware/core/view/object_map.hpp"
 #include "firmware/core/view/viewpoints.hpp"
 
 namespace uvp {
@@ -75,6 +76,7 @@ struct FaceRun {
   Vec2f exit_ne{0.0f, 0.0f};        // leave to here (a pivot, or line_end_ne)
   bool wide_entry = false;          // entry_ne is a pivot out of camera range
   bool wide_exit = false;
+  bool cut_start = false;           // the line begins short of its lead (cut near an obstacle)
   float heading_rad = 0.0f;         // along the line, camera toward the face
   float face_length_m = 0.0f;       // the wall between its two ends, on the fitted line
   std::int32_t wall_samples = 0;    // wall points the line was fitted to
@@ -84,5 +86,20 @@ struct FaceRun {
 // wall, position at the stand-off). `risk` must be refreshed on `grid`.
 FaceRunStatus planFaceRun(const Grid& grid, const RiskMap& risk, const Viewpoint& vp,
                           const FaceRunParams& params, FaceRun& run);
+
+// What cut a run's line at its start (MIS-19), told by the obstacle cell nearest to a point
+// of the line that was refused (the explorer asks one cell before the line's start), among the
+// cells of the structures `objects` tracks and does not ignore: a single outlier cell, or an
+// untracked fragment, is no structure.
+enum class LineCut : std::uint8_t {
+  no_structure = 0,  // none within reach_m: the box's edge, or outlier cells, cut the line
+  own_structure,     // the structure `own` (the run's own wall turning across it: reflex corner)
+  neighbour,         // another structure (across a gap), or `own` is kNoStructure
+};
+const char* describe(LineCut c);
+// `objects` must be refreshed on `grid`. O((2 reach_m / resolution + 1)^2) cells, clamped to the
+// box; non-finite input or reach_m <= 0 gives no_structure.
+LineCut classifyLineCut(const Grid& grid, const ObjectMap& objects, const Vec2f& refused_ne,
+                        std::uint16_t own, float reach_m);
 
 }  // namespace uvp

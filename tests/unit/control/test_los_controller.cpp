@@ -151,6 +151,74 @@ TEST_CASE("CTL-04 cornered path: slows for the corners, bounded cross-track, end
   REQUIRE(r.final_dist_m <= g_los.params().position_tolerance_m + 0.1f);
 }
 
+TEST_CASE("CTL-09 a pivot waypoint is stopped on and turned at in place, not rounded", "[control][los][CTL-09]") {
+  REQUIRE(g_los.setParams(LosParams{}) == LosError::ok);
+  Path path;
+  REQUIRE(path.points_ne.push_back(Vec2f(0, 0)));
+  REQUIRE(path.points_ne.push_back(Vec2f(20, 0)));   // 90 deg corner at along = 20
+  REQUIRE(path.points_ne.push_back(Vec2f(20, 15)));
+  const float leg_rad = uvp::headingOf(Vec2f(0, 1));
+  // max cross-track after the corner, closest approach to it, and whether the vehicle ever
+  // stood still (surge 0) on the corner while turning towards the next leg.
+  auto fly = [&](const LosController::PivotMask* pivots, float& heading_err_after_deg, float& closest_m,
+                 bool& turned_in_place, LosStatus& status) {
+    Vehicle v;
+    REQUIRE(g_los.follow(path, std::nanf(""), pivots) == LosError::ok);
+    heading_err_after_deg = 0.0f;
+    closest_m = 1e9f;
+    turned_in_place = false;
+    const float dt = 0.1f;
+    for (float t = 0.0f; t < 600.0f; t += dt) {
+      const LosOutput out = g_los.update(v.pose, dt);
+      status = out.status;
+      if (out.status != LosStatus::following) break;
+      const float to_corner = (v.pose.position_ne - Vec2f(20, 0)).norm();
+      closest_m = std::fmin(closest_m, to_corner);
+      if (out.surge_mps == 0.0f && to_corner <= g_los.params().position_tolerance_m &&
+          std::fabs(uvp::wrapPi(out.heading_rad - leg_rad)) < 1e-4f &&
+          std::fabs(uvp::wrapPi(v.pose.yaw_rad - leg_rad)) > degToRad(30.0f)) {
+        turned_in_place = true;
+      }
+      // On the next leg, from 1 m along it: how far the heading is off the leg.
+      if (v.pose.position_ne.y() > 1.0f) {
+        heading_err_after_deg = std::fmax(heading_err_after_deg,
+                                          uvp::radToDeg(std::fabs(uvp::wrapPi(v.pose.yaw_rad - leg_rad))));
+      }
+      v.step(out, dt);
+    }
+  };
+  LosController::PivotMask pivots;
+  pivots[1] = true;
+  float err_pivot = 0.0f, closest_pivot = 0.0f, err_round = 0.0f, closest_round = 0.0f;
+  bool in_place_pivot = false, in_place_round = false;
+  LosStatus st_pivot = LosStatus::idle, st_round = LosStatus::idle;
+  fly(&pivots, err_pivot, closest_pivot, in_place_pivot, st_pivot);
+  fly(nullptr, err_round, closest_round, in_place_round, st_round);
+  CAPTURE(err_pivot, closest_pivot, err_round, closest_round);
+  REQUIRE(st_pivot == LosStatus::reached);
+  REQUIRE(st_round == LosStatus::reached);
+  CHECK(in_place_pivot);
+  CHECK_FALSE(in_place_round);
+  CHECK(closest_pivot <= g_los.params().position_tolerance_m);
+  CHECK(closest_round > closest_pivot);    // rounding cuts the corner
+  // Squarer on the next leg from 1 m along it: the pivoted vehicle starts the leg on its
+  // heading, only correcting for stopping up to position_tolerance_m short of the corner (atan
+  // of 0.5 m over the 2 m lookahead, 14 deg at most); the rounding one is still turning onto it
+  // (10.1 against 16.8 deg measured).
+  CHECK(err_pivot < 15.0f);
+  CHECK(err_pivot < 0.75f * err_round);
+  // A mark on the first or the last waypoint is no pivot (defined, not an error).
+  LosController::PivotMask ends;
+  ends[0] = true;
+  ends[2] = true;
+  float c = 0.0f, d = 0.0f;
+  bool in_place = false;
+  LosStatus st = LosStatus::idle;
+  fly(&ends, c, d, in_place, st);
+  CHECK(st == LosStatus::reached);
+  CHECK_FALSE(in_place);
+}
+
 TEST_CASE("CTL-05 slows down for the end of the path", "[control][los][CTL-05]") {
   REQUIRE(g_los.setParams(LosParams{}) == LosError::ok);
   REQUIRE(g_los.follow(straight(Vec2f(0, 0), Vec2f(20, 0)), 0.0f) == LosError::ok);

@@ -87,6 +87,7 @@ TEST_CASE("MIS-18 a face run flies the whole face straight, square, with pivots 
   CHECK(run.exit_ne.y() < -6.0f);
   CHECK(run.entry_ne.x() < -2.5f);
   CHECK(run.exit_ne.x() < -2.5f);
+  CHECK_FALSE(run.cut_start);
 }
 
 TEST_CASE("MIS-18 a viewpoint at a corner, normal between two faces, runs along one face, not the diagonal",
@@ -120,8 +121,91 @@ TEST_CASE("MIS-18 near another structure the line is cut and the turn is not cal
   CHECK(run.line_end_ne.y() > -8.0f);
   CHECK_FALSE(run.wide_exit);
   CHECK(run.exit_ne == run.line_end_ne);
-  // The east end is free: its pivot stays.
+  // The east end is free: its pivot stays, and the line is not cut there.
   CHECK(run.wide_entry);
+  CHECK_FALSE(run.cut_start);
+}
+
+TEST_CASE("MIS-19 a line cut at its start says so, and has no pivot there", "[face_run]") {
+  // The same reflex corner at the east end, where the run (heading west) begins.
+  const Block block{0.0f, 4.0f, -6.0f, 6.0f};
+  const Block wall{-10.0f, 4.0f, 8.0f, 9.0f};
+  makeMap({block, wall});
+  const Viewpoint vp = cameraViewpoint(Vec2f(0.0f, -2.0f), 180.0f);
+  FaceRunParams params;
+  FaceRun run;
+  REQUIRE(planFaceRun(g_grid, g_risk, vp, params, run) == FaceRunStatus::ok);
+  INFO("start " << run.line_start_ne.transpose() << " entry " << run.entry_ne.transpose());
+  CHECK(run.cut_start);
+  CHECK(run.line_start_ne.y() < 8.0f);
+  CHECK(wall.distance(run.line_start_ne) >= params.line_clearance_m - 0.5f);
+  CHECK_FALSE(run.wide_entry);
+  CHECK(run.entry_ne == run.line_start_ne);
+  CHECK(run.wide_exit);  // the west end is free
+}
+
+namespace {
+ObjectMap g_objects;  // static storage (about 1 MB)
+
+// planFaceRun for a camera viewpoint on the block's south face, then what cut its line's start,
+// asked as the explorer asks it: one cell before the start, within the line clearance + a cell.
+LineCut cutOfRun(const Viewpoint& vp, FaceRun& run) {
+  const FaceRunParams params;
+  REQUIRE(planFaceRun(g_grid, g_risk, vp, params, run) == FaceRunStatus::ok);
+  REQUIRE(g_objects.refresh(g_grid) == ObjectMapStatus::ok);
+  const float res = g_grid.geometry().resolution_m;
+  const Vec2f refused = run.line_start_ne - res * headingVector(run.heading_rad);
+  return classifyLineCut(g_grid, g_objects, refused, g_objects.structureOf(vp.target),
+                         params.line_clearance_m + res);
+}
+}  // namespace
+
+TEST_CASE("MIS-19 a cut line is told by what cut it: its own structure, a neighbour or none",
+          "[face_run]") {
+  // The run along the south face of a 12 m x 4 m block heads west; its start is at the east end.
+  const Block block{0.0f, 4.0f, -6.0f, 6.0f};
+  const Viewpoint vp_at = cameraViewpoint(Vec2f(0.0f, -2.0f), 180.0f);
+  FaceRun run;
+  SECTION("a wall joined to the block's east end: a reflex corner of one structure") {
+    makeMap({block, Block{-10.0f, 4.0f, 6.0f, 7.0f}});
+    const Viewpoint vp = cameraViewpoint(Vec2f(0.0f, -2.0f), 180.0f);
+    CHECK(cutOfRun(vp, run) == LineCut::own_structure);
+    CHECK(run.cut_start);
+  }
+  SECTION("a wall 2 m beyond the east end: another structure across a gap") {
+    makeMap({block, Block{-10.0f, 4.0f, 8.0f, 9.0f}});
+    const Viewpoint vp = cameraViewpoint(Vec2f(0.0f, -2.0f), 180.0f);
+    CHECK(cutOfRun(vp, run) == LineCut::neighbour);
+    CHECK(run.cut_start);
+    // Without a known structure of its own, a run cannot tell a corner from a neighbour.
+    const float res = g_grid.geometry().resolution_m;
+    const Vec2f refused = run.line_start_ne - res * headingVector(run.heading_rad);
+    CHECK(classifyLineCut(g_grid, g_objects, refused, kNoStructure, 2.0f) == LineCut::neighbour);
+  }
+  SECTION("one outlier cell on the line: no structure") {
+    makeMap({block});
+    g_grid.setLabel(g_grid.geometry().cellOf(Vec2f(-2.5f, 9.0f)), CellLabel::occupied);
+    REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+    const Viewpoint vp = cameraViewpoint(Vec2f(0.0f, -2.0f), 180.0f);
+    CHECK(cutOfRun(vp, run) == LineCut::no_structure);
+    CHECK(run.cut_start);
+  }
+  SECTION("the box's east edge: no structure") {
+    const Block near_edge{0.0f, 4.0f, 16.0f, 28.5f};  // the box ends at east 30
+    makeMap({near_edge});
+    const Viewpoint vp = cameraViewpoint(Vec2f(0.0f, 22.0f), 180.0f);
+    CHECK(cutOfRun(vp, run) == LineCut::no_structure);
+    CHECK(run.cut_start);
+  }
+  SECTION("bad input: no structure, never a neighbour") {
+    makeMap({block, Block{-10.0f, 4.0f, 8.0f, 9.0f}});
+    REQUIRE(g_objects.refresh(g_grid) == ObjectMapStatus::ok);
+    const std::uint16_t own = g_objects.structureOf(vp_at.target);
+    CHECK(classifyLineCut(g_grid, g_objects, Vec2f(NAN, 0.0f), own, 2.0f) == LineCut::no_structure);
+    CHECK(classifyLineCut(g_grid, g_objects, Vec2f(-2.5f, 7.0f), own, 0.0f) == LineCut::no_structure);
+    CHECK(classifyLineCut(g_grid, g_objects, Vec2f(-2.5f, 7.0f), own, NAN) == LineCut::no_structure);
+    CHECK(classifyLineCut(g_grid, g_objects, Vec2f(500.0f, 500.0f), own, 2.0f) == LineCut::no_structure);
+  }
 }
 
 TEST_CASE("MIS-18 in a 5 m gap between two blocks the turn moves out along the line, clear of both",
