@@ -18,7 +18,8 @@ const char* describe(ExplorerError e) {
       return "vehicle: radius, max speed and max yaw rate must be finite and > 0";
     case ExplorerError::bad_tuning:
       return "tuning: the fresh-return guard needs a finite range, finite clearance, lookahead and "
-             "unmapped distance >= 0, and age and hold limit > 0";
+             "unmapped distance >= 0, and age and hold limit > 0; the run pivot turn must be "
+             "finite and >= 0";
     case ExplorerError::not_configured: return "mission not configured";
   }
   return "invalid error code";
@@ -70,7 +71,8 @@ ExplorerError Explorer::configure(const MissionSpec& spec, GridConfigError& grid
       !std::isfinite(tuning_.fresh_return_clearance_m) || tuning_.fresh_return_clearance_m < 0.0f ||
       !std::isfinite(tuning_.fresh_return_lookahead_m) || tuning_.fresh_return_lookahead_m < 0.0f ||
       !std::isfinite(tuning_.fresh_return_unmapped_m) || tuning_.fresh_return_unmapped_m < 0.0f ||
-      tuning_.fresh_return_age_us <= 0 || tuning_.fresh_return_hold_limit_us <= 0) {
+      tuning_.fresh_return_age_us <= 0 || tuning_.fresh_return_hold_limit_us <= 0 ||
+      !std::isfinite(tuning_.run_pivot_turn_rad) || tuning_.run_pivot_turn_rad < 0.0f) {
     return ExplorerError::bad_tuning;
   }
   GridGeometry geometry;

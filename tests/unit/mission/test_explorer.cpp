@@ -128,20 +128,25 @@ TEST_CASE("MIS-01 a bad mission spec is refused with a reason", "[mission]") {
   spec.vehicle.max_speed_mps = std::nanf("");
   REQUIRE(g_explorer.configure(spec, ge) == ExplorerError::bad_vehicle);
   REQUIRE(std::string(describe(ExplorerError::bad_sonar)).find("sonar") != std::string::npos);
-  // The fresh-return guard's tuning (MIS-20): each bad field is refused, by name.
-  for (int bad = 0; bad < 6; ++bad) {
+  // The fresh-return guard's tuning (MIS-20) and the run pivot turn (MIS-19): each bad field is
+  // refused, by name.
+  for (int bad = 0; bad < 8; ++bad) {
     ExplorerTuning t;
+    CAPTURE(bad);
     if (bad == 0) t.fresh_return_range_m = std::nanf("");
     if (bad == 1) t.fresh_return_clearance_m = -0.1f;
     if (bad == 2) t.fresh_return_lookahead_m = INFINITY;
     if (bad == 3) t.fresh_return_age_us = 0;
     if (bad == 4) t.fresh_return_hold_limit_us = -1;
     if (bad == 5) t.fresh_return_unmapped_m = std::nanf("");
+    if (bad == 6) t.run_pivot_turn_rad = std::nanf("");
+    if (bad == 7) t.run_pivot_turn_rad = -0.1f;
     g_explorer.setTuning(t);
     CHECK(g_explorer.configure(wallSpec(), ge) == ExplorerError::bad_tuning);
   }
   g_explorer.setTuning(ExplorerTuning{});
   CHECK(std::string(describe(ExplorerError::bad_tuning)).find("fresh-return") != std::string::npos);
+  CHECK(std::string(describe(ExplorerError::bad_tuning)).find("run pivot turn") != std::string::npos);
   CHECK(g_explorer.configure(wallSpec(), ge) == ExplorerError::ok);
 }
 
