@@ -158,6 +158,30 @@ void runMap(const uvp::bench::Options& opt, nlohmann::json& out) {
   std::uint64_t our_beams = 0, octo_beams = 0, allocs = 0, cells_total = 0;
   std::size_t octo_next = 0;
   volatile std::int32_t last_visited = 0;  // a store per cell keeps the bare walk from being elided
+  // One round of the bare traversal of the segments (plan + walk, a trivial visitor): by the
+  // closed form the mapper walks whenever the plan proves it valid, or (closed_form false) by the
+  // stepwise Amanatides-Woo walk, the textbook traversal the issue prices at two compares and an
+  // add per cell. Keeps the best round's rate (cells per second) and its ns per cell.
+  auto timeBareWalk = [&](bool closed_form, double& best_cells_per_s, double& ns_per_cell) {
+    std::uint64_t cells = 0;
+    auto visit = [&](std::int32_t idx) {
+      last_visited = idx;
+      return true;
+    };
+    const double t0 = threadCpuSeconds();
+    double dt = 0.0;
+    do {
+      for (const Seg& sg : segs) {
+        const uvp::TracePlan plan = uvp::planSegment(geo, sg.origin, sg.reach, closed_form);
+        cells += static_cast<std::uint64_t>(uvp::walkSegmentSplit(plan, -1, visit, visit, visit).cells);
+      }
+      dt = threadCpuSeconds() - t0;
+    } while (dt < round_s);
+    if (static_cast<double>(cells) / dt > best_cells_per_s) {
+      best_cells_per_s = static_cast<double>(cells) / dt;
+      ns_per_cell = 1e9 * dt / static_cast<double>(cells);
+    }
+  };
   for (int round = 0; round < kRounds; ++round) {
     {  // (a) our grid: filter, projection, traversal, counters, labels, occlusion
       std::uint64_t n = 0;
@@ -197,47 +221,9 @@ void runMap(const uvp::bench::Options& opt, nlohmann::json& out) {
         projected_ns_per_cell = 1e9 * dt / static_cast<double>(cells);
       }
     }
-    {  // (b) the bare traversal of the same segments (plan + walk, trivial visitor)
-      std::uint64_t cells = 0;
-      auto visit = [&](std::int32_t idx) {
-        last_visited = idx;
-        return true;
-      };
-      const double t0 = threadCpuSeconds();
-      double dt = 0.0;
-      do {
-        for (const Seg& sg : segs) {
-          cells += static_cast<std::uint64_t>(uvp::traceSegment(geo, sg.origin, sg.reach, visit).cells);
-        }
-        dt = threadCpuSeconds() - t0;
-      } while (dt < round_s);
-      if (static_cast<double>(cells) / dt > trace_best) {
-        trace_best = static_cast<double>(cells) / dt;
-        trace_ns_per_cell = 1e9 * dt / static_cast<double>(cells);
-      }
-    }
-    {  // (b') the same bare traversal by the stepwise Amanatides-Woo walk, the textbook
-       // traversal the issue prices at two compares and an add per cell (the mapper walks the
-       // closed form of (b) whenever the plan proves it valid)
-      std::uint64_t cells = 0;
-      auto visit = [&](std::int32_t idx) {
-        last_visited = idx;
-        return true;
-      };
-      const double t0 = threadCpuSeconds();
-      double dt = 0.0;
-      do {
-        for (const Seg& sg : segs) {
-          const uvp::TracePlan plan = uvp::planSegment(geo, sg.origin, sg.reach, false);
-          cells += static_cast<std::uint64_t>(uvp::walkSegmentSplit(plan, -1, visit, visit, visit).cells);
-        }
-        dt = threadCpuSeconds() - t0;
-      } while (dt < round_s);
-      if (static_cast<double>(cells) / dt > stepwise_best) {
-        stepwise_best = static_cast<double>(cells) / dt;
-        stepwise_ns_per_cell = 1e9 * dt / static_cast<double>(cells);
-      }
-    }
+    // (b) the bare traversal by the closed-form walk the mapper uses, (b') by the stepwise one
+    timeBareWalk(true, trace_best, trace_ns_per_cell);
+    timeBareWalk(false, stepwise_best, stepwise_ns_per_cell);
     {  // (d) the parts: beam filter + projection alone, traversal set-up alone
       uvp::BeamFilter f2;
       (void)f2.configure(params.sonar, params.filter, params.mission_depth_m);
