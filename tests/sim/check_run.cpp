@@ -150,8 +150,6 @@ int soak(const std::string& dir, double min_hours, double max_step_ms) {
   return g_fail == 0 ? 0 : 1;
 }
 
-}  // namespace
-
 // A uvp-bench JSON object (host/bench): the keys issue 3 names are there, every figure is a
 // finite number (a NaN or an infinity means a measurement divided by zero), and every
 // `*heap_allocs*` figure is 0. Speeds are not checked: timing is never a test assertion.
@@ -176,6 +174,8 @@ int bench(const std::string& path) {
   check(numbers > 0 && bad == 0, std::to_string(numbers) + " figures, " + std::to_string(bad) + " not finite");
   return g_fail == 0 ? 0 : 1;
 }
+
+}  // namespace
 
 int main(int argc, char** argv) {
   std::vector<std::string> a(argv + 1, argv + argc);
