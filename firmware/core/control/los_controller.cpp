@@ -163,6 +163,18 @@ std::size_t LosController::nextPivot() const {
   return 0;
 }
 
+bool LosController::turnInPlace(float heading_rad, const Pose2& pose, float dt_s, LosOutput& out) {
+  out.heading_rad = heading_rad;
+  out.surge_mps = 0.0f;
+  turn_s_ += dt_s;
+  if (absF(wrapPi(pose.yaw_rad - heading_rad)) <= params_.heading_tolerance_rad) return true;
+  if (turn_s_ > params_.final_turn_timeout_s) {
+    status_ = LosStatus::failed;
+    failure_ = LosFailure::turn_timeout;
+  }
+  return false;
+}
+
 LosOutput LosController::finish(LosOutput out) {
   out.status = status_;
   out.failure = failure_;
@@ -234,15 +246,7 @@ LosOutput LosController::update(const Pose2& pose, float dt_s) {
     return finish(out);
   }
   if (status_ == LosStatus::final_turn) {
-    out.heading_rad = final_heading_rad_;
-    out.surge_mps = 0.0f;
-    turn_s_ += dt_s;
-    if (absF(wrapPi(pose.yaw_rad - final_heading_rad_)) <= params_.heading_tolerance_rad) {
-      status_ = LosStatus::reached;
-    } else if (turn_s_ > params_.final_turn_timeout_s) {
-      status_ = LosStatus::failed;
-      failure_ = LosFailure::turn_timeout;
-    }
+    if (turnInPlace(final_heading_rad_, pose, dt_s, out)) status_ = LosStatus::reached;
     return finish(out);
   }
 
@@ -275,20 +279,13 @@ LosOutput LosController::update(const Pose2& pose, float dt_s) {
       turn_s_ = 0.0f;
     }
     if (pivot_turning_) {
-      const float leg = headingOf(points_[pivot + 1] - points_[pivot]);
-      out.heading_rad = leg;
-      out.surge_mps = 0.0f;
       stall_s_ = 0.0f;  // turning is not a stall
-      turn_s_ += dt_s;
-      if (absF(wrapPi(pose.yaw_rad - leg)) <= params_.heading_tolerance_rad) {
+      if (turnInPlace(headingOf(points_[pivot + 1] - points_[pivot]), pose, dt_s, out)) {
         pivot_turning_ = false;  // the next update projects onto the next leg
         segment_ = pivot;
         last_along_m_ = arc_m_[pivot];
         best_along_m_ = arc_m_[pivot];
         integral_ = 0.0f;
-      } else if (turn_s_ > params_.final_turn_timeout_s) {
-        status_ = LosStatus::failed;
-        failure_ = LosFailure::turn_timeout;
       }
       return finish(out);
     }

@@ -108,6 +108,9 @@ class LosController {
   Vec2f pointAt(float along_m) const;
   float maxCornerAhead(float from_m, float to_m) const;
   LosOutput finish(LosOutput out);
+  // One tick of a turn in place towards heading_rad (the final turn, a pivot): surge 0; true
+  // once within heading_tolerance_rad; past final_turn_timeout_s the path fails (turn_timeout).
+  bool turnInPlace(float heading_rad, const Pose2& pose, float dt_s, LosOutput& out);
 
   LosParams params_{};
   StaticVector<Vec2f, config::kMaxPathPoints> points_{};
