@@ -637,11 +637,16 @@ void Explorer::markPivots(const Path& path, LosController::PivotMask& pivots) {
   }
 }
 
-bool Explorer::adoptStraightPath(const Path& path) {
+LosError Explorer::followPath(const Path& path, float final_heading_rad) {
   LosController::PivotMask pivots;
   markPivots(path, pivots);
-  if (los_.follow(path, NAN, &pivots) != LosError::ok) return false;
-  if (pivots.any()) ++counters_.line_start_pivots;  // the path flown stays as it was
+  const LosError e = los_.follow(path, final_heading_rad, &pivots);
+  if (e == LosError::ok && pivots.any()) ++counters_.line_start_pivots;
+  return e;
+}
+
+bool Explorer::adoptStraightPath(const Path& path) {
+  if (followPath(path, NAN) != LosError::ok) return false;  // the path flown stays as it was
   flown_path_ = path;
   replanning_ = false;
   motion_ = Motion::following;
@@ -818,10 +823,7 @@ void Explorer::planSlice(TimeUs now_us, const Pose2& pose, std::uint32_t planner
     // A run ends at its exit, where the next target decides the heading.
     const float final_heading = (target_is_search_ || run_active_) ? NAN : target_.heading_rad;
     replanning_ = false;
-    LosController::PivotMask pivots;
-    markPivots(flown_path_, pivots);
-    if (los_.follow(flown_path_, final_heading, &pivots) == LosError::ok) {
-      if (pivots.any()) ++counters_.line_start_pivots;
+    if (followPath(flown_path_, final_heading) == LosError::ok) {
       motion_ = Motion::following;
       ++counters_.paths_flown;
     } else {

@@ -258,6 +258,8 @@ class Explorer final : public MissionCore {
   // cut there and the path turns onto it by more than run_pivot_turn_rad; not at a line cut by a
   // neighbouring structure (classifyLineCut, counted). O(path points + (2 * 2 m / res + 1)^2).
   void markPivots(const Path& path, LosController::PivotMask& pivots);
+  // Hands `path` to the LOS with its pivots (markPivots), counting a path flown with one.
+  LosError followPath(const Path& path, float final_heading_rad);
   // p projects onto recent run `run`'s line at least the lead in from both ends. O(1).
   bool withinRunLine(std::size_t run, const Vec2f& p_ne) const;
   // From a known pivot to the run's entry through known pivots, when they connect: flown at once.
