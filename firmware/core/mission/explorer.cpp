@@ -5,6 +5,16 @@
 
 namespace uvp {
 
+float headingWithinReach(float arrival_rad, float bearing_rad, float reach_rad) {
+  if (!std::isfinite(arrival_rad) || !std::isfinite(bearing_rad) || !std::isfinite(reach_rad)) {
+    return arrival_rad;
+  }
+  const float reach = std::min(std::max(reach_rad, 0.0f), kPi);
+  const float off_bow = wrapPi(bearing_rad - arrival_rad);
+  const float turn = off_bow > reach ? off_bow - reach : (off_bow < -reach ? off_bow + reach : 0.0f);
+  return wrapPi(arrival_rad + turn);
+}
+
 const char* describe(ExplorerError e) {
   switch (e) {
     case ExplorerError::ok: return "ok";
@@ -18,8 +28,8 @@ const char* describe(ExplorerError e) {
       return "vehicle: radius, max speed and max yaw rate must be finite and > 0";
     case ExplorerError::bad_tuning:
       return "tuning: the fresh-return guard needs a finite range, finite clearance, lookahead and "
-             "unmapped distance >= 0, and age and hold limit > 0; the run pivot turn must be "
-             "finite and >= 0";
+             "unmapped distance >= 0, and age and hold limit > 0; the run pivot turn, the range "
+             "arrival reach and the corridor run offset must be finite and >= 0";
     case ExplorerError::not_configured: return "mission not configured";
   }
   return "invalid error code";
@@ -61,6 +71,10 @@ Vec2f closestOnSegment(const Vec2f& a, const Vec2f& b, const Vec2f& p) {
   return a + t * ab;
 }
 
+float distanceToSegment(const Vec2f& a, const Vec2f& b, const Vec2f& p) {
+  return (closestOnSegment(a, b, p) - p).norm();
+}
+
 }  // namespace
 
 ExplorerError Explorer::configure(const MissionSpec& spec, GridConfigError& grid_error) {
@@ -72,7 +86,9 @@ ExplorerError Explorer::configure(const MissionSpec& spec, GridConfigError& grid
       !std::isfinite(tuning_.fresh_return_lookahead_m) || tuning_.fresh_return_lookahead_m < 0.0f ||
       !std::isfinite(tuning_.fresh_return_unmapped_m) || tuning_.fresh_return_unmapped_m < 0.0f ||
       tuning_.fresh_return_age_us <= 0 || tuning_.fresh_return_hold_limit_us <= 0 ||
-      !std::isfinite(tuning_.run_pivot_turn_rad) || tuning_.run_pivot_turn_rad < 0.0f) {
+      !std::isfinite(tuning_.run_pivot_turn_rad) || tuning_.run_pivot_turn_rad < 0.0f ||
+      !std::isfinite(tuning_.range_target_off_bow_rad) || tuning_.range_target_off_bow_rad < 0.0f ||
+      !std::isfinite(tuning_.corridor_run_max_offset_m) || tuning_.corridor_run_max_offset_m < 0.0f) {
     return ExplorerError::bad_tuning;
   }
   GridGeometry geometry;
@@ -147,6 +163,7 @@ ExplorerError Explorer::configure(const MissionSpec& spec, GridConfigError& grid
   search_visited_.fill(0);
   have_last_step_ = false;
   scan_turned_rad_ = 0.0f;
+  arrival_heading_rad_ = NAN;
   structures_total_ = 0;
   structures_done_ = 0;
   seed_ = spec.seed;
@@ -519,10 +536,20 @@ void Explorer::startPlanning(TimeUs now_us, const Pose2& pose) {
     releaseTarget(now_us);
     return;
   }
-  if (camera_target && tuning_.face_runs && !after_own_run) {
+  // MIS-22: a range viewpoint in a corridor (the wall its sonar is to look along on one side, another
+  // within camera range on the other) is flown as a run along its wall, when that run passes near it.
+  Viewpoint run_vp = target_;
+  const bool corridor_target = !target_is_search_ && target_.kind == ViewpointKind::range &&
+                               tuning_.face_runs && !after_own_run &&
+                               wallAcross(grid_, target_, spec_.camera.max_range_m);
+  if (corridor_target) run_vp.target = target_.anchor;  // the wall itself, not the frontier beside it
+  if ((camera_target || corridor_target) && tuning_.face_runs && !after_own_run) {
     FaceRun run;
-    if (planFaceRun(grid_, risk_, target_, tuning_.face_run, run) == FaceRunStatus::ok) {
+    if (planFaceRun(grid_, risk_, run_vp, tuning_.face_run, run) == FaceRunStatus::ok &&
+        (!corridor_target || distanceToSegment(run.line_start_ne, run.line_end_ne, target_.position_ne) <=
+                                 tuning_.corridor_run_max_offset_m)) {
       if (!was_run) ++counters_.face_runs;
+      if (!was_run && corridor_target) ++counters_.corridor_runs;
       face_run_ = run;
       run_active_ = true;
       if (!was_run) run_closest_ne_ = start;  // the vehicle's place nearest the viewpoint so far
@@ -637,11 +664,28 @@ void Explorer::markPivots(const Path& path, LosController::PivotMask& pivots) {
   }
 }
 
+float Explorer::arrivalHeading(const Path& path) const {
+  // A run ends at its exit, where the next target decides the heading; so does a search point.
+  if (target_is_search_ || run_active_) return NAN;
+  // A camera viewpoint's heading puts the camera square on its target.
+  const auto& pts = path.points_ne;
+  if (target_.kind == ViewpointKind::camera || pts.size() < 2) return target_.heading_rad;
+  // A range viewpoint is for the sonar, whose sweep reaches round the bow: turn only until the
+  // target lies within range_target_off_bow_rad of it (MIS-21). Turning on to the viewpoint's
+  // own heading (camera on the target) swept the walls beside it obliquely: in the 5 m gaps
+  // between blocks every direction meets a wall within camera range.
+  const float arrival = headingOf(pts.back() - pts[pts.size() - 2]);
+  const Vec2f to_target = grid_.geometry().centreOf(target_.target) - target_.position_ne;
+  return headingWithinReach(arrival, headingOf(to_target), tuning_.range_target_off_bow_rad);
+}
+
 LosError Explorer::followPath(const Path& path, float final_heading_rad) {
   LosController::PivotMask pivots;
   markPivots(path, pivots);
   const LosError e = los_.follow(path, final_heading_rad, &pivots);
-  if (e == LosError::ok && pivots.any()) ++counters_.line_start_pivots;
+  if (e != LosError::ok) return e;
+  arrival_heading_rad_ = final_heading_rad;
+  if (pivots.any()) ++counters_.line_start_pivots;
   return e;
 }
 
@@ -820,10 +864,8 @@ void Explorer::planSlice(TimeUs now_us, const Pose2& pose, std::uint32_t planner
       startPlanning(now_us, pose);
       return;
     }
-    // A run ends at its exit, where the next target decides the heading.
-    const float final_heading = (target_is_search_ || run_active_) ? NAN : target_.heading_rad;
     replanning_ = false;
-    if (followPath(flown_path_, final_heading) == LosError::ok) {
+    if (followPath(flown_path_, arrivalHeading(flown_path_)) == LosError::ok) {
       motion_ = Motion::following;
       ++counters_.paths_flown;
     } else {
@@ -948,7 +990,7 @@ void Explorer::updateMotion(TimeUs now_us, const Pose2& pose, std::uint32_t plan
       break;
     }
     case Motion::dwelling:
-      if (!target_is_search_ && !run_active_) out.heading_rad = planned_target_.heading_rad;
+      if (std::isfinite(arrival_heading_rad_)) out.heading_rad = arrival_heading_rad_;
       if (now_us >= dwell_until_us_) {
         // The viewpoint flown to (a search point: the next one follows).
         if (!target_is_search_) nbv_.markReached(planned_target_);

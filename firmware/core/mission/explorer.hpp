@@ -9,6 +9,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 
@@ -29,6 +30,11 @@
 
 namespace uvp {
 
+// MIS-21: of the headings from which `bearing_rad` lies at most `reach_rad` (clamped to [0, pi]) off
+// the bow, the one nearest `arrival_rad`: `arrival_rad` itself when the bearing already does.
+// Non-finite input returns `arrival_rad`. Both in [-pi, pi), clockwise from north.
+float headingWithinReach(float arrival_rad, float bearing_rad, float reach_rad);
+
 // What the operator gives (the mission command "configure") plus the vehicle's own specs.
 struct MissionSpec {
   Vec2f box_origin_ne{0.0f, 0.0f};  // [m] south-west corner of the exploration box
@@ -48,7 +54,7 @@ enum class ExplorerError : std::uint8_t {
   bad_sonar,          // ranges/step/sector out of order or non-finite
   bad_camera,
   bad_vehicle,
-  bad_tuning,         // the fresh-return guard's tuning (MIS-20)
+  bad_tuning,         // the fresh-return guard (MIS-20), pivot turn, range reach, corridor offset
   not_configured,
 };
 const char* describe(ExplorerError e);
@@ -139,6 +145,13 @@ struct ExplorerTuning {
   // there by the run's own structure or by none (not by a neighbouring one) and the path turns
   // onto it by more than this; pi: never.
   float run_pivot_turn_rad = degToRad(30.0f);
+  // MIS-21: a range viewpoint is arrived at with its target at most this far off the bow, turned
+  // to from the heading the path arrives with (the sonar's sweep can centre 60 deg off the bow
+  // and reaches 120 deg); pi: the arrival heading is kept.
+  float range_target_off_bow_rad = degToRad(90.0f);
+  // MIS-22: a range viewpoint in a corridor is flown as the run along its wall when the run's line
+  // passes this close to it.
+  float corridor_run_max_offset_m = 1.0f;
   // Search (MIS-04): the box is tiled (tiles of search_spacing_m, at most 16 a side); a tile's
   // centre is visited only while at least search_min_unseen_fraction of the cells within
   // search_radius_m of it are still unseen (half the sonar's default range: from the centre the
@@ -193,8 +206,9 @@ struct ExplorerCounters {
   std::uint64_t wide_frontier_viewpoints = 0;  // end-game range viewpoints (VIEW-25, MIS-14)
   std::uint64_t viewpoints_unreachable = 0;  // dropped: in water the vehicle cannot reach
   std::uint64_t viewpoints_beyond_water = 0;  // dropped: reachable only through unseen cells (MIS-17)
-  std::uint64_t face_runs = 0;            // camera targets flown as a face run (MIS-18)
+  std::uint64_t face_runs = 0;            // targets flown as a face run (MIS-18; MIS-22's too)
   std::uint64_t face_runs_refused = 0;    // camera targets with no run: flown to on their own
+  std::uint64_t corridor_runs = 0;         // range targets in a corridor flown as a run (MIS-22)
   std::uint64_t run_repeats_dropped = 0;  // chosen again inside their own run's line: made tabu, not flown
   std::uint64_t face_run_resumes = 0;     // a re-plan on the run's line: the rest flown straight
   std::uint64_t face_run_extensions = 0;  // the face found longer while flown: run on to its end
@@ -258,6 +272,9 @@ class Explorer final : public MissionCore {
   // cut there and the path turns onto it by more than run_pivot_turn_rad; not at a line cut by a
   // neighbouring structure (classifyLineCut, counted). O(path points + (2 * 2 m / res + 1)^2).
   void markPivots(const Path& path, LosController::PivotMask& pivots);
+  // The heading to end `path` with: a camera viewpoint's own, none after a run or at a search
+  // point, and for a range viewpoint the arrival heading turned only as far as MIS-21 needs. O(1).
+  float arrivalHeading(const Path& path) const;
   // Hands `path` to the LOS with its pivots (markPivots), counting a path flown with one.
   LosError followPath(const Path& path, float final_heading_rad);
   // p projects onto recent run `run`'s line at least the lead in from both ends. O(1).
@@ -347,6 +364,7 @@ class Explorer final : public MissionCore {
   float scan_turned_rad_ = 0.0f;
   float scan_last_yaw_rad_ = 0.0f;
   float hold_heading_rad_ = 0.0f;
+  float arrival_heading_rad_ = NAN;  // the heading the path flown ends with (arrivalHeading)
   std::uint16_t structures_total_ = 0;
   std::uint16_t structures_done_ = 0;
   std::uint32_t seed_ = 1;

@@ -108,6 +108,29 @@ struct BlockScene {
 
 }  // namespace
 
+TEST_CASE("MIS-21 a range viewpoint is arrived at turning only until its target is within reach of the bow",
+          "[mission]") {
+  const float reach = degToRad(90.0f);
+  auto deg = [](float rad) { return radToDeg(rad); };
+  // Within reach: the arrival heading is kept, whichever side.
+  CHECK(deg(headingWithinReach(0.0f, degToRad(80.0f), reach)) == Approx(0.0f).margin(1e-4));
+  CHECK(deg(headingWithinReach(0.0f, degToRad(-90.0f), reach)) == Approx(0.0f).margin(1e-4));
+  // Beyond it: turned by the excess only, toward the target.
+  CHECK(deg(headingWithinReach(0.0f, degToRad(120.0f), reach)) == Approx(30.0f).margin(1e-3));
+  CHECK(deg(headingWithinReach(0.0f, degToRad(-150.0f), reach)) == Approx(-60.0f).margin(1e-3));
+  // Across the +-180 deg seam.
+  CHECK(deg(headingWithinReach(degToRad(170.0f), degToRad(-100.0f), reach)) == Approx(170.0f).margin(1e-3));
+  CHECK(deg(headingWithinReach(degToRad(170.0f), degToRad(-60.0f), reach)) == Approx(-150.0f).margin(1e-3));
+  // Reach 0: face the target; reach pi (or more): never turn.
+  CHECK(deg(headingWithinReach(0.0f, degToRad(120.0f), 0.0f)) == Approx(120.0f).margin(1e-3));
+  CHECK(deg(headingWithinReach(0.0f, degToRad(-170.0f), kPi)) == Approx(0.0f).margin(1e-4));
+  CHECK(deg(headingWithinReach(0.0f, degToRad(-170.0f), 10.0f)) == Approx(0.0f).margin(1e-4));
+  // Non-finite input: the arrival heading, unchanged.
+  CHECK(headingWithinReach(0.5f, NAN, reach) == 0.5f);
+  CHECK(headingWithinReach(0.5f, 1.0f, NAN) == 0.5f);
+  CHECK(std::isnan(headingWithinReach(NAN, 1.0f, reach)));
+}
+
 TEST_CASE("MIS-01 a bad mission spec is refused with a reason", "[mission]") {
   GridConfigError ge;
   MissionSpec spec = wallSpec();
@@ -128,9 +151,9 @@ TEST_CASE("MIS-01 a bad mission spec is refused with a reason", "[mission]") {
   spec.vehicle.max_speed_mps = std::nanf("");
   REQUIRE(g_explorer.configure(spec, ge) == ExplorerError::bad_vehicle);
   REQUIRE(std::string(describe(ExplorerError::bad_sonar)).find("sonar") != std::string::npos);
-  // The fresh-return guard's tuning (MIS-20) and the run pivot turn (MIS-19): each bad field is
-  // refused, by name.
-  for (int bad = 0; bad < 8; ++bad) {
+  // The fresh-return guard's tuning (MIS-20), the run pivot turn (MIS-19), the range arrival's
+  // reach (MIS-21) and the corridor run's offset (MIS-22): each bad field is refused, by name.
+  for (int bad = 0; bad < 12; ++bad) {
     ExplorerTuning t;
     CAPTURE(bad);
     if (bad == 0) t.fresh_return_range_m = std::nanf("");
@@ -141,12 +164,18 @@ TEST_CASE("MIS-01 a bad mission spec is refused with a reason", "[mission]") {
     if (bad == 5) t.fresh_return_unmapped_m = std::nanf("");
     if (bad == 6) t.run_pivot_turn_rad = std::nanf("");
     if (bad == 7) t.run_pivot_turn_rad = -0.1f;
+    if (bad == 8) t.range_target_off_bow_rad = std::nanf("");
+    if (bad == 9) t.range_target_off_bow_rad = -0.1f;
+    if (bad == 10) t.corridor_run_max_offset_m = INFINITY;
+    if (bad == 11) t.corridor_run_max_offset_m = -1.0f;
     g_explorer.setTuning(t);
     CHECK(g_explorer.configure(wallSpec(), ge) == ExplorerError::bad_tuning);
   }
   g_explorer.setTuning(ExplorerTuning{});
   CHECK(std::string(describe(ExplorerError::bad_tuning)).find("fresh-return") != std::string::npos);
   CHECK(std::string(describe(ExplorerError::bad_tuning)).find("run pivot turn") != std::string::npos);
+  CHECK(std::string(describe(ExplorerError::bad_tuning)).find("range arrival reach") != std::string::npos);
+  CHECK(std::string(describe(ExplorerError::bad_tuning)).find("corridor run offset") != std::string::npos);
   CHECK(g_explorer.configure(wallSpec(), ge) == ExplorerError::ok);
 }
 
