@@ -541,7 +541,7 @@ void Explorer::startPlanning(TimeUs now_us, const Pose2& pose) {
   Viewpoint run_vp = target_;
   const bool corridor_target = !target_is_search_ && target_.kind == ViewpointKind::range &&
                                tuning_.face_runs && !after_own_run &&
-                               wallAcross(grid_, target_, spec_.camera.max_range_m);
+                               wallAcross(grid_, objects_, target_, spec_.camera.max_range_m);
   if (corridor_target) run_vp.target = target_.anchor;  // the wall itself, not the frontier beside it
   if ((camera_target || corridor_target) && tuning_.face_runs && !after_own_run) {
     FaceRun run;
@@ -645,7 +645,18 @@ void Explorer::markPivots(const Path& path, LosController::PivotMask& pivots) {
   // neighbouring structure across a gap (blocks4) the turn gained nothing on default noise
   // (views 0.835 -> 0.831, seeds 1-10) and harsh-noise missions ran into the time limit with it.
   pivots.reset();
-  if (!run_active_ || !face_run_.cut_start) return;
+  if (!run_active_) return;
+  const auto& pts = path.points_ne;
+  // MIS-23 (experiment): the turn at a wide entry pivot, out of camera range, made in place.
+  if (false && face_run_.wide_entry) {
+    for (std::size_t i = 1; i + 1 < pts.size() && i < pivots.size(); ++i) {  // bound: path points
+      if ((pts[i] - face_run_.entry_ne).norm() >= 1.0e-3f) continue;
+      const float turn = std::fabs(wrapPi(headingOf(pts[i + 1] - pts[i]) - headingOf(pts[i] - pts[i - 1])));
+      pivots[i] = turn > tuning_.run_pivot_turn_rad;
+      break;
+    }
+  }
+  if (!face_run_.cut_start) return;
   const float res = grid_.geometry().resolution_m;
   const Vec2f refused = face_run_.line_start_ne - res * headingVector(face_run_.heading_rad);
   std::uint16_t own = objects_.structureOf(target_.target);
@@ -655,7 +666,6 @@ void Explorer::markPivots(const Path& path, LosController::PivotMask& pivots) {
     ++counters_.neighbour_cut_lines;
     return;
   }
-  const auto& pts = path.points_ne;
   for (std::size_t i = 1; i + 1 < pts.size() && i < pivots.size(); ++i) {  // bound: path points
     if ((pts[i] - face_run_.line_start_ne).norm() >= 1.0e-3f) continue;
     const float turn = std::fabs(wrapPi(headingOf(pts[i + 1] - pts[i]) - headingOf(pts[i] - pts[i - 1])));

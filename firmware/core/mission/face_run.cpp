@@ -253,7 +253,7 @@ FaceRunStatus planFaceRun(const Grid& grid, const RiskMap& risk, const Viewpoint
   return FaceRunStatus::ok;
 }
 
-bool wallAcross(const Grid& grid, const Viewpoint& vp, float reach_m) {
+bool wallAcross(const Grid& grid, const ObjectMap& objects, const Viewpoint& vp, float reach_m) {
   if (!grid.configured() || !isFinite(vp.position_ne) || !isFinite(vp.normal_ne) ||
       !std::isfinite(reach_m) || !(reach_m > 0.0f) || !(vp.normal_ne.norm() > 0.0f)) {
     return false;
@@ -265,7 +265,16 @@ bool wallAcross(const Grid& grid, const Viewpoint& vp, float reach_m) {
     const float along_m = std::min(reach_m, static_cast<float>(k) * g.resolution_m);
     const Vec2f p = vp.position_ne + along_m * out;
     if (!g.contains(p)) return false;
-    if (isObstacle(grid.label(g.cellOf(p)))) return true;
+    const CellCoord c = g.cellOf(p);
+    if (!isObstacle(grid.label(c))) continue;
+    // Outlier cells (no structure, or one below the area threshold) are no wall, and neither is
+    // the viewpoint's own structure (a viewpoint in water cleared inside a block looks across
+    // the block's inside): look past them.
+    const std::uint16_t id = objects.structureOf(c);
+    if (id != kNoStructure && id != vp.structure && id < objects.structures().size() &&
+        !objects.structures()[id].ignored) {
+      return true;
+    }
   }
   return false;
 }

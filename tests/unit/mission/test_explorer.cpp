@@ -500,7 +500,7 @@ TEST_CASE("MIS-16 a vehicle still turning onto its path never runs its bow into 
     scene.move();
   }
   const ExplorerCounters& c = g_explorer.counters();
-  INFO("pushes " << pushes << " holds " << c.turn_in_place_holds << " flown " << c.paths_flown);
+  INFO("pushes " << pushes << " holds " << c.turn_in_place_holds << " flown " << c.paths_flown << " fresh " << c.fresh_return_holds << " corridor " << c.corridor_runs << " runs " << c.face_runs << " transits " << c.pivot_transits);
   REQUIRE(pushes >= 2);
   CHECK(unguarded == 0);
   CHECK(c.turn_in_place_holds >= 1);  // the guard was needed, not merely never asked
