@@ -645,18 +645,7 @@ void Explorer::markPivots(const Path& path, LosController::PivotMask& pivots) {
   // neighbouring structure across a gap (blocks4) the turn gained nothing on default noise
   // (views 0.835 -> 0.831, seeds 1-10) and harsh-noise missions ran into the time limit with it.
   pivots.reset();
-  if (!run_active_) return;
-  const auto& pts = path.points_ne;
-  // MIS-23 (experiment): the turn at a wide entry pivot, out of camera range, made in place.
-  if (false && face_run_.wide_entry) {
-    for (std::size_t i = 1; i + 1 < pts.size() && i < pivots.size(); ++i) {  // bound: path points
-      if ((pts[i] - face_run_.entry_ne).norm() >= 1.0e-3f) continue;
-      const float turn = std::fabs(wrapPi(headingOf(pts[i + 1] - pts[i]) - headingOf(pts[i] - pts[i - 1])));
-      pivots[i] = turn > tuning_.run_pivot_turn_rad;
-      break;
-    }
-  }
-  if (!face_run_.cut_start) return;
+  if (!run_active_ || !face_run_.cut_start) return;
   const float res = grid_.geometry().resolution_m;
   const Vec2f refused = face_run_.line_start_ne - res * headingVector(face_run_.heading_rad);
   std::uint16_t own = objects_.structureOf(target_.target);
@@ -666,6 +655,7 @@ void Explorer::markPivots(const Path& path, LosController::PivotMask& pivots) {
     ++counters_.neighbour_cut_lines;
     return;
   }
+  const auto& pts = path.points_ne;
   for (std::size_t i = 1; i + 1 < pts.size() && i < pivots.size(); ++i) {  // bound: path points
     if ((pts[i] - face_run_.line_start_ne).norm() >= 1.0e-3f) continue;
     const float turn = std::fabs(wrapPi(headingOf(pts[i + 1] - pts[i]) - headingOf(pts[i] - pts[i - 1])));
