@@ -107,15 +107,9 @@ if(TARGET uvp-sim)
   # a gap is entered without the turn in place (seed 5: one such line met, no pivot flown).
   add_test(NAME sim_blocks4_no_gap_pivots
            COMMAND sh -c "rm -rf '${_out}/blocks4-gaps' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/blocks4.yaml' --quiet --seed 5 --out '${_out}/blocks4-gaps' && grep -Eq '\"neighbour_cut_lines\": *[1-9]' '${_out}/blocks4-gaps/autonomy.json' && grep -Eq '\"line_start_pivots\": *0[,}]' '${_out}/blocks4-gaps/autonomy.json' && '$<TARGET_FILE:check_run>' metrics '${_out}/blocks4-gaps/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98")
-  # MIS-22: a range viewpoint in a 5 m gap between blocks is flown as the run along its wall, the
-  # gap's stand-off line, instead of an RRT* path into the gap and a turn in place there: blocks4
-  # seed 1 reaches views >= 0.85 (0.876 measured; 0.741 without corridor runs).
-  add_test(NAME sim_blocks4_corridor_runs_views
-           COMMAND sh -c "rm -rf '${_out}/blocks4-corridor' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/blocks4.yaml' --quiet --seed 1 --out '${_out}/blocks4-corridor' && grep -Eq '\"corridor_runs\": *[1-9]' '${_out}/blocks4-corridor/autonomy.json' && '$<TARGET_FILE:check_run>' metrics '${_out}/blocks4-corridor/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98 --min-views 0.85")
   set_tests_properties(sim_face_runs_views sim_harbor_harsh_no_repeated_run sim_pivot_transit_views
                        sim_run_repeat_dropped_views sim_harbor_cut_line_pivot_views
-                       sim_blocks4_no_gap_pivots sim_blocks4_corridor_runs_views
-                       PROPERTIES LABELS sim TIMEOUT 300)
+                       sim_blocks4_no_gap_pivots PROPERTIES LABELS sim TIMEOUT 300)
 endif()
 
 # Unseen worlds (issue 4): outlines the method was not tuned on. In-process, seed 1 each: the

@@ -28,8 +28,8 @@ const char* describe(ExplorerError e) {
       return "vehicle: radius, max speed and max yaw rate must be finite and > 0";
     case ExplorerError::bad_tuning:
       return "tuning: the fresh-return guard needs a finite range, finite clearance, lookahead and "
-             "unmapped distance >= 0, and age and hold limit > 0; the run pivot turn, the range "
-             "arrival reach and the corridor run offset must be finite and >= 0";
+             "unmapped distance >= 0, and age and hold limit > 0; the run pivot turn and the "
+             "range arrival reach must be finite and >= 0";
     case ExplorerError::not_configured: return "mission not configured";
   }
   return "invalid error code";
@@ -71,10 +71,6 @@ Vec2f closestOnSegment(const Vec2f& a, const Vec2f& b, const Vec2f& p) {
   return a + t * ab;
 }
 
-float distanceToSegment(const Vec2f& a, const Vec2f& b, const Vec2f& p) {
-  return (closestOnSegment(a, b, p) - p).norm();
-}
-
 }  // namespace
 
 ExplorerError Explorer::configure(const MissionSpec& spec, GridConfigError& grid_error) {
@@ -87,8 +83,7 @@ ExplorerError Explorer::configure(const MissionSpec& spec, GridConfigError& grid
       !std::isfinite(tuning_.fresh_return_unmapped_m) || tuning_.fresh_return_unmapped_m < 0.0f ||
       tuning_.fresh_return_age_us <= 0 || tuning_.fresh_return_hold_limit_us <= 0 ||
       !std::isfinite(tuning_.run_pivot_turn_rad) || tuning_.run_pivot_turn_rad < 0.0f ||
-      !std::isfinite(tuning_.range_target_off_bow_rad) || tuning_.range_target_off_bow_rad < 0.0f ||
-      !std::isfinite(tuning_.corridor_run_max_offset_m) || tuning_.corridor_run_max_offset_m < 0.0f) {
+      !std::isfinite(tuning_.range_target_off_bow_rad) || tuning_.range_target_off_bow_rad < 0.0f) {
     return ExplorerError::bad_tuning;
   }
   GridGeometry geometry;
@@ -536,20 +531,10 @@ void Explorer::startPlanning(TimeUs now_us, const Pose2& pose) {
     releaseTarget(now_us);
     return;
   }
-  // MIS-22: a range viewpoint in a corridor (the wall its sonar is to look along on one side, another
-  // within camera range on the other) is flown as a run along its wall, when that run passes near it.
-  Viewpoint run_vp = target_;
-  const bool corridor_target = !target_is_search_ && target_.kind == ViewpointKind::range &&
-                               tuning_.face_runs && !after_own_run &&
-                               wallAcross(grid_, objects_, target_, spec_.camera.max_range_m);
-  if (corridor_target) run_vp.target = target_.anchor;  // the wall itself, not the frontier beside it
-  if ((camera_target || corridor_target) && tuning_.face_runs && !after_own_run) {
+  if (camera_target && tuning_.face_runs && !after_own_run) {
     FaceRun run;
-    if (planFaceRun(grid_, risk_, run_vp, tuning_.face_run, run) == FaceRunStatus::ok &&
-        (!corridor_target || distanceToSegment(run.line_start_ne, run.line_end_ne, target_.position_ne) <=
-                                 tuning_.corridor_run_max_offset_m)) {
+    if (planFaceRun(grid_, risk_, target_, tuning_.face_run, run) == FaceRunStatus::ok) {
       if (!was_run) ++counters_.face_runs;
-      if (!was_run && corridor_target) ++counters_.corridor_runs;
       face_run_ = run;
       run_active_ = true;
       if (!was_run) run_closest_ne_ = start;  // the vehicle's place nearest the viewpoint so far

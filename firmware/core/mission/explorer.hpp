@@ -54,7 +54,7 @@ enum class ExplorerError : std::uint8_t {
   bad_sonar,          // ranges/step/sector out of order or non-finite
   bad_camera,
   bad_vehicle,
-  bad_tuning,         // the fresh-return guard (MIS-20), pivot turn, range reach, corridor offset
+  bad_tuning,         // the fresh-return guard (MIS-20), pivot turn (MIS-19), range reach (MIS-21)
   not_configured,
 };
 const char* describe(ExplorerError e);
@@ -149,9 +149,6 @@ struct ExplorerTuning {
   // to from the heading the path arrives with (the sonar's sweep can centre 60 deg off the bow
   // and reaches 120 deg); pi: the arrival heading is kept.
   float range_target_off_bow_rad = degToRad(90.0f);
-  // MIS-22: a range viewpoint in a corridor is flown as the run along its wall when the run's line
-  // passes this close to it.
-  float corridor_run_max_offset_m = 1.0f;
   // Search (MIS-04): the box is tiled (tiles of search_spacing_m, at most 16 a side); a tile's
   // centre is visited only while at least search_min_unseen_fraction of the cells within
   // search_radius_m of it are still unseen (half the sonar's default range: from the centre the
@@ -206,9 +203,8 @@ struct ExplorerCounters {
   std::uint64_t wide_frontier_viewpoints = 0;  // end-game range viewpoints (VIEW-25, MIS-14)
   std::uint64_t viewpoints_unreachable = 0;  // dropped: in water the vehicle cannot reach
   std::uint64_t viewpoints_beyond_water = 0;  // dropped: reachable only through unseen cells (MIS-17)
-  std::uint64_t face_runs = 0;            // targets flown as a face run (MIS-18; MIS-22's too)
+  std::uint64_t face_runs = 0;            // camera targets flown as a face run (MIS-18)
   std::uint64_t face_runs_refused = 0;    // camera targets with no run: flown to on their own
-  std::uint64_t corridor_runs = 0;         // range targets in a corridor flown as a run (MIS-22)
   std::uint64_t run_repeats_dropped = 0;  // chosen again inside their own run's line: made tabu, not flown
   std::uint64_t face_run_resumes = 0;     // a re-plan on the run's line: the rest flown straight
   std::uint64_t face_run_extensions = 0;  // the face found longer while flown: run on to its end

@@ -253,32 +253,6 @@ FaceRunStatus planFaceRun(const Grid& grid, const RiskMap& risk, const Viewpoint
   return FaceRunStatus::ok;
 }
 
-bool wallAcross(const Grid& grid, const ObjectMap& objects, const Viewpoint& vp, float reach_m) {
-  if (!grid.configured() || !isFinite(vp.position_ne) || !isFinite(vp.normal_ne) ||
-      !std::isfinite(reach_m) || !(reach_m > 0.0f) || !(vp.normal_ne.norm() > 0.0f)) {
-    return false;
-  }
-  const GridGeometry& g = grid.geometry();
-  const Vec2f out = vp.normal_ne.normalized();
-  const std::int32_t steps = static_cast<std::int32_t>(std::ceil(reach_m / g.resolution_m));
-  for (std::int32_t k = 1; k <= steps; ++k) {  // bound: reach / resolution
-    const float along_m = std::min(reach_m, static_cast<float>(k) * g.resolution_m);
-    const Vec2f p = vp.position_ne + along_m * out;
-    if (!g.contains(p)) return false;
-    const CellCoord c = g.cellOf(p);
-    if (!isObstacle(grid.label(c))) continue;
-    // Outlier cells (no structure, or one below the area threshold) are no wall, and neither is
-    // the viewpoint's own structure (a viewpoint in water cleared inside a block looks across
-    // the block's inside): look past them.
-    const std::uint16_t id = objects.structureOf(c);
-    if (id != kNoStructure && id != vp.structure && id < objects.structures().size() &&
-        !objects.structures()[id].ignored) {
-      return true;
-    }
-  }
-  return false;
-}
-
 const char* describe(LineCut c) {
   switch (c) {
     case LineCut::no_structure: return "no structure near the cut (box edge or outliers)";

@@ -87,13 +87,6 @@ struct FaceRun {
 FaceRunStatus planFaceRun(const Grid& grid, const RiskMap& risk, const Viewpoint& vp,
                           const FaceRunParams& params, FaceRun& run);
 
-// MIS-22: whether viewpoint `vp` stands in a corridor: an obstacle cell of another structure than
-// vp.structure, one `objects` tracks and does not ignore, lies within `reach_m` of vp's position
-// out along its normal, away from the wall it serves (outlier cells and vp's own structure are
-// looked past; the box's edge is no wall). `objects` must be refreshed on `grid`. False for non-finite input, reach_m <= 0, or a grid not configured.
-// O(reach_m / resolution).
-bool wallAcross(const Grid& grid, const ObjectMap& objects, const Viewpoint& vp, float reach_m);
-
 // What cut a run's line at its start (MIS-19), told by the obstacle cell nearest to a point
 // of the line that was refused (the explorer asks one cell before the line's start), among the
 // cells of the structures `objects` tracks and does not ignore: a single outlier cell, or an

@@ -151,9 +151,9 @@ TEST_CASE("MIS-01 a bad mission spec is refused with a reason", "[mission]") {
   spec.vehicle.max_speed_mps = std::nanf("");
   REQUIRE(g_explorer.configure(spec, ge) == ExplorerError::bad_vehicle);
   REQUIRE(std::string(describe(ExplorerError::bad_sonar)).find("sonar") != std::string::npos);
-  // The fresh-return guard's tuning (MIS-20), the run pivot turn (MIS-19), the range arrival's
-  // reach (MIS-21) and the corridor run's offset (MIS-22): each bad field is refused, by name.
-  for (int bad = 0; bad < 12; ++bad) {
+  // The fresh-return guard's tuning (MIS-20), the run pivot turn (MIS-19) and the range
+  // arrival's reach (MIS-21): each bad field is refused, by name.
+  for (int bad = 0; bad < 10; ++bad) {
     ExplorerTuning t;
     CAPTURE(bad);
     if (bad == 0) t.fresh_return_range_m = std::nanf("");
@@ -166,8 +166,6 @@ TEST_CASE("MIS-01 a bad mission spec is refused with a reason", "[mission]") {
     if (bad == 7) t.run_pivot_turn_rad = -0.1f;
     if (bad == 8) t.range_target_off_bow_rad = std::nanf("");
     if (bad == 9) t.range_target_off_bow_rad = -0.1f;
-    if (bad == 10) t.corridor_run_max_offset_m = INFINITY;
-    if (bad == 11) t.corridor_run_max_offset_m = -1.0f;
     g_explorer.setTuning(t);
     CHECK(g_explorer.configure(wallSpec(), ge) == ExplorerError::bad_tuning);
   }
@@ -175,7 +173,6 @@ TEST_CASE("MIS-01 a bad mission spec is refused with a reason", "[mission]") {
   CHECK(std::string(describe(ExplorerError::bad_tuning)).find("fresh-return") != std::string::npos);
   CHECK(std::string(describe(ExplorerError::bad_tuning)).find("run pivot turn") != std::string::npos);
   CHECK(std::string(describe(ExplorerError::bad_tuning)).find("range arrival reach") != std::string::npos);
-  CHECK(std::string(describe(ExplorerError::bad_tuning)).find("corridor run offset") != std::string::npos);
   CHECK(g_explorer.configure(wallSpec(), ge) == ExplorerError::ok);
 }
 
@@ -500,7 +497,9 @@ TEST_CASE("MIS-16 a vehicle still turning onto its path never runs its bow into 
     scene.move();
   }
   const ExplorerCounters& c = g_explorer.counters();
-  INFO("pushes " << pushes << " holds " << c.turn_in_place_holds << " flown " << c.paths_flown << " fresh " << c.fresh_return_holds << " corridor " << c.corridor_runs << " runs " << c.face_runs << " transits " << c.pivot_transits);
+  INFO("pushes " << pushes << " holds " << c.turn_in_place_holds << " flown " << c.paths_flown
+                  << " fresh-return holds " << c.fresh_return_holds << " runs " << c.face_runs
+                  << " transits " << c.pivot_transits);
   REQUIRE(pushes >= 2);
   CHECK(unguarded == 0);
   CHECK(c.turn_in_place_holds >= 1);  // the guard was needed, not merely never asked

@@ -233,66 +233,6 @@ TEST_CASE("MIS-18 in a 5 m gap between two blocks the turn moves out along the l
   CHECK((run.exit_ne - run.line_end_ne).norm() <= params.pivot_distance_m + 1e-3f);
 }
 
-TEST_CASE("MIS-22 a range viewpoint in a gap between two blocks stands in a corridor; one in open water does not",
-          "[face_run]") {
-  // The blocks4 gap again. A range viewpoint stands 3 m out from the wall it serves; in the gap,
-  // 2 m further on along its normal, lies block B's wall.
-  const Block a{0.0f, 12.0f, 0.0f, 14.5f};
-  const Block b{0.0f, 12.0f, 19.5f, 34.0f};
-  makeMap({a, b});
-  REQUIRE(g_objects.refresh(g_grid) == ObjectMapStatus::ok);
-  auto rangeViewpoint = [](const Vec2f& wall_ne, float normal_deg) {
-    Viewpoint v = cameraViewpoint(wall_ne, normal_deg);
-    v.kind = ViewpointKind::range;
-    v.position_ne = wall_ne + 3.0f * v.normal_ne;
-    v.anchor = v.target;  // the wall cell (the target of a range viewpoint is the frontier beside it)
-    v.structure = g_objects.structureOf(v.anchor);
-    return v;
-  };
-  const float camera_range_m = 5.0f;
-  const Viewpoint in_gap = rangeViewpoint(Vec2f(6.0f, 14.5f), 90.0f);
-  const Viewpoint north_side = rangeViewpoint(Vec2f(12.0f, 7.0f), 0.0f);
-  const Viewpoint south_side = rangeViewpoint(Vec2f(0.0f, 7.0f), 180.0f);
-  CHECK(wallAcross(g_grid, g_objects, in_gap, camera_range_m));
-  CHECK_FALSE(wallAcross(g_grid, g_objects, north_side, camera_range_m));
-  CHECK_FALSE(wallAcross(g_grid, g_objects, south_side, camera_range_m));
-  REQUIRE(in_gap.structure != kNoStructure);
-  // A viewpoint in water cleared inside block A (missed echoes) looks across A's own inside:
-  // no corridor (harsh single-block seed 42 flew such a "corridor" run, coverage 0.93).
-  Viewpoint inside_a = north_side;
-  inside_a.position_ne = Vec2f(9.0f, 7.0f);
-  CHECK_FALSE(wallAcross(g_grid, g_objects, inside_a, camera_range_m));
-  // Block B is 2 m away: a shorter reach does not get there.
-  CHECK_FALSE(wallAcross(g_grid, g_objects, in_gap, 1.5f));
-  CHECK(wallAcross(g_grid, g_objects, in_gap, 2.5f));
-  // Its run along block A's face is the corridor's stand-off line, passing 0.5 m from it.
-  FaceRun run;
-  REQUIRE(planFaceRun(g_grid, g_risk, in_gap, FaceRunParams{}, run) == FaceRunStatus::ok);
-  const Vec2f ab = run.line_end_ne - run.line_start_ne;
-  const float t = std::min(1.0f, std::max(0.0f, (in_gap.position_ne - run.line_start_ne).dot(ab) / ab.squaredNorm()));
-  CHECK((run.line_start_ne + t * ab - in_gap.position_ne).norm() <= 1.0f);
-  // Bad input: a defined false.
-  Viewpoint bad = in_gap;
-  bad.position_ne.x() = NAN;
-  CHECK_FALSE(wallAcross(g_grid, g_objects, bad, camera_range_m));
-  bad = in_gap;
-  bad.normal_ne = Vec2f(0.0f, 0.0f);
-  CHECK_FALSE(wallAcross(g_grid, g_objects, bad, camera_range_m));
-  CHECK_FALSE(wallAcross(g_grid, g_objects, in_gap, 0.0f));
-  CHECK_FALSE(wallAcross(g_grid, g_objects, in_gap, NAN));
-  CHECK_FALSE(wallAcross(g_grid, g_objects, in_gap, -1.0f));
-  // An outlier cell across open water is no wall (harsh noise made single-block "corridors" so,
-  // whose runs left 7 % of the block unseen).
-  const Vec2f outlier_ne = north_side.position_ne + 2.0f * north_side.normal_ne;
-  g_grid.setLabel(g_grid.geometry().cellOf(outlier_ne), CellLabel::occupied);
-  REQUIRE(g_objects.refresh(g_grid) == ObjectMapStatus::ok);
-  CHECK_FALSE(wallAcross(g_grid, g_objects, north_side, camera_range_m));
-  // Out of the box along the normal: the box's edge is no wall.
-  Viewpoint at_edge = in_gap;
-  at_edge.position_ne = Vec2f(-10.0f, 27.0f);  // open water, 3 m from the box's east edge at +30
-  CHECK_FALSE(wallAcross(g_grid, g_objects, at_edge, camera_range_m));
-}
-
 TEST_CASE("MIS-18 bad inputs get a defined answer; planning a run allocates nothing", "[face_run]") {
   const Block block{0.0f, 4.0f, -6.0f, 6.0f};
   makeMap({block});
