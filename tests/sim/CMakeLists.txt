@@ -104,9 +104,12 @@ if(TARGET uvp-sim)
   add_test(NAME sim_harbor_cut_line_pivot_views
            COMMAND sh -c "rm -rf '${_out}/harbor-pivot' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/harbor.yaml' --quiet --seed 1 --out '${_out}/harbor-pivot' && grep -Eq '\"line_start_pivots\": *[1-9]' '${_out}/harbor-pivot/autonomy.json' && '$<TARGET_FILE:check_run>' metrics '${_out}/harbor-pivot/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98 --min-views 0.90")
   # MIS-19, the other side: on blocks4 a line cut at its start by the neighbouring block across
-  # a gap is entered without the turn in place (seed 5: one such line met, no pivot flown).
+  # a gap is entered without the turn in place (seed 5: one such line met and refused the turn;
+  # `neighbour_cut_lines` counts exactly those refusals). A turn elsewhere in the mission, at a
+  # line not cut by a neighbour, is MIS-19's own: since MIS-21 seed 5 flies one, as seeds 7, 13
+  # and 22 do, so the mission's total of pivots is no longer asserted to be 0.
   add_test(NAME sim_blocks4_no_gap_pivots
-           COMMAND sh -c "rm -rf '${_out}/blocks4-gaps' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/blocks4.yaml' --quiet --seed 5 --out '${_out}/blocks4-gaps' && grep -Eq '\"neighbour_cut_lines\": *[1-9]' '${_out}/blocks4-gaps/autonomy.json' && grep -Eq '\"line_start_pivots\": *0[,}]' '${_out}/blocks4-gaps/autonomy.json' && '$<TARGET_FILE:check_run>' metrics '${_out}/blocks4-gaps/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98")
+           COMMAND sh -c "rm -rf '${_out}/blocks4-gaps' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/blocks4.yaml' --quiet --seed 5 --out '${_out}/blocks4-gaps' && grep -Eq '\"neighbour_cut_lines\": *[1-9]' '${_out}/blocks4-gaps/autonomy.json' && '$<TARGET_FILE:check_run>' metrics '${_out}/blocks4-gaps/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98")
   set_tests_properties(sim_face_runs_views sim_harbor_harsh_no_repeated_run sim_pivot_transit_views
                        sim_run_repeat_dropped_views sim_harbor_cut_line_pivot_views
                        sim_blocks4_no_gap_pivots PROPERTIES LABELS sim TIMEOUT 300)
