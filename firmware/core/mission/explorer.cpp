@@ -668,9 +668,10 @@ LosError Explorer::followPath(const Path& path, float final_heading_rad) {
   LosController::PivotMask pivots;
   markPivots(path, pivots);
   const LosError e = los_.follow(path, final_heading_rad, &pivots);
-  if (e != LosError::ok) return e;
-  arrival_heading_rad_ = final_heading_rad;
-  if (pivots.any()) ++counters_.line_start_pivots;
+  if (e == LosError::ok) {
+    arrival_heading_rad_ = final_heading_rad;
+    if (pivots.any()) ++counters_.line_start_pivots;
+  }
   return e;
 }
 
