@@ -197,6 +197,7 @@ std::string FirmwareAutonomy::diagnosticsJson() const {
                    {"viewpoints_unreachable", e.viewpoints_unreachable},
                    {"viewpoints_beyond_water", e.viewpoints_beyond_water},
                    {"face_runs", e.face_runs}, {"face_runs_refused", e.face_runs_refused},
+                   {"face_flights_capped", e.face_flights_capped},
                    {"run_repeats_dropped", e.run_repeats_dropped},
                    {"face_run_resumes", e.face_run_resumes},
                    {"face_run_extensions", e.face_run_extensions},

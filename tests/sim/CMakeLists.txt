@@ -110,9 +110,16 @@ if(TARGET uvp-sim)
   # and 22 do, so the mission's total of pivots is no longer asserted to be 0.
   add_test(NAME sim_blocks4_no_gap_pivots
            COMMAND sh -c "rm -rf '${_out}/blocks4-gaps' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/blocks4.yaml' --quiet --seed 5 --out '${_out}/blocks4-gaps' && grep -Eq '\"neighbour_cut_lines\": *[1-9]' '${_out}/blocks4-gaps/autonomy.json' && '$<TARGET_FILE:check_run>' metrics '${_out}/blocks4-gaps/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98")
+  # MIS-23: a face is flown at most max_face_flights (4) times among the last 8 runs. Harsh
+  # harbor seed 89 flew the 40 m north quay 8 times for cells the drift kept turning occupied
+  # along it, into the time limit (3279 s, coverage 1.000 long before); with the cap it ends by
+  # itself (3161 s measured, two targets capped).
+  add_test(NAME sim_harbor_harsh_face_flights_capped
+           COMMAND sh -c "rm -rf '${_out}/harbor-face-cap' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/harbor.yaml' --quiet --noise harsh --seed 89 --out '${_out}/harbor-face-cap' && grep -Eq '\"face_flights_capped\": *[1-9]' '${_out}/harbor-face-cap/autonomy.json' && '$<TARGET_FILE:check_run>' metrics '${_out}/harbor-face-cap/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98")
   set_tests_properties(sim_face_runs_views sim_harbor_harsh_no_repeated_run sim_pivot_transit_views
                        sim_run_repeat_dropped_views sim_harbor_cut_line_pivot_views
-                       sim_blocks4_no_gap_pivots PROPERTIES LABELS sim TIMEOUT 300)
+                       sim_blocks4_no_gap_pivots sim_harbor_harsh_face_flights_capped
+                       PROPERTIES LABELS sim TIMEOUT 300)
 endif()
 
 # Unseen worlds (issue 4): outlines the method was not tuned on. In-process, seed 1 each: the

@@ -533,7 +533,19 @@ void Explorer::startPlanning(TimeUs now_us, const Pose2& pose) {
   }
   if (camera_target && tuning_.face_runs && !after_own_run) {
     FaceRun run;
-    if (planFaceRun(grid_, risk_, target_, tuning_.face_run, run) == FaceRunStatus::ok) {
+    const bool planned =
+        planFaceRun(grid_, risk_, target_, tuning_.face_run, run) == FaceRunStatus::ok;
+    // MIS-23: cells of a flown face can turn occupied on the map after the run passed (drift,
+    // slow counts), and each is a camera target whose run flies the whole face again (harsh
+    // harbor seed 89: the 40 m quay 8 times, into the time limit with the coverage long complete).
+    if (planned && !was_run && tuning_.max_face_flights > 0 &&
+        flightsOfFace(run) >= tuning_.max_face_flights) {
+      ++counters_.face_flights_capped;
+      nbv_.markReached(target_);
+      releaseTarget(now_us);
+      return;
+    }
+    if (planned) {
       if (!was_run) ++counters_.face_runs;
       face_run_ = run;
       run_active_ = true;
@@ -619,6 +631,17 @@ bool Explorer::withinRunLine(std::size_t run, const Vec2f& p_ne) const {
   const float tau = (p_ne - a).dot(b - a) / length_m;
   const float margin_m = tuning_.face_run.lead_m;
   return tau >= margin_m && tau <= length_m - margin_m;
+}
+
+std::uint32_t Explorer::flightsOfFace(const FaceRun& run) const {
+  std::uint32_t flights = 0;
+  for (std::size_t i = 0; i < recent_run_count_; ++i) {  // bound: kRecentRunTargets
+    if (sameFaceLine(recent_run_lines_[i][0], recent_run_lines_[i][1], run.line_start_ne,
+                     run.line_end_ne)) {
+      ++flights;
+    }
+  }
+  return flights;
 }
 
 void Explorer::markPivots(const Path& path, LosController::PivotMask& pivots) {

@@ -149,6 +149,10 @@ struct ExplorerTuning {
   // to from the heading the path arrives with (the sonar's sweep can centre 60 deg off the bow
   // and reaches 120 deg); pi: the arrival heading is kept.
   float range_target_off_bow_rad = degToRad(90.0f);
+  // MIS-23: a camera target gets no run when its run would fly, for the (max_face_flights + 1)-th
+  // time, the face of earlier runs flown to their end (sameFaceLine, among the last
+  // kRecentRunTargets); it turns tabu instead. 0: no cap.
+  std::uint32_t max_face_flights = 4;
   // Search (MIS-04): the box is tiled (tiles of search_spacing_m, at most 16 a side); a tile's
   // centre is visited only while at least search_min_unseen_fraction of the cells within
   // search_radius_m of it are still unseen (half the sonar's default range: from the centre the
@@ -205,6 +209,7 @@ struct ExplorerCounters {
   std::uint64_t viewpoints_beyond_water = 0;  // dropped: reachable only through unseen cells (MIS-17)
   std::uint64_t face_runs = 0;            // camera targets flown as a face run (MIS-18)
   std::uint64_t face_runs_refused = 0;    // camera targets with no run: flown to on their own
+  std::uint64_t face_flights_capped = 0;  // camera targets made tabu: their face flown enough (MIS-23)
   std::uint64_t run_repeats_dropped = 0;  // chosen again inside their own run's line: made tabu, not flown
   std::uint64_t face_run_resumes = 0;     // a re-plan on the run's line: the rest flown straight
   std::uint64_t face_run_extensions = 0;  // the face found longer while flown: run on to its end
@@ -275,6 +280,8 @@ class Explorer final : public MissionCore {
   LosError followPath(const Path& path, float final_heading_rad);
   // p projects onto recent run `run`'s line at least the lead in from both ends. O(1).
   bool withinRunLine(std::size_t run, const Vec2f& p_ne) const;
+  // MIS-23: how many of the recent runs flew the face `run` would fly. O(kRecentRunTargets).
+  std::uint32_t flightsOfFace(const FaceRun& run) const;
   // From a known pivot to the run's entry through known pivots, when they connect: flown at once.
   bool flyPivotTransit(const Vec2f& start_ne);
   // Appends p to `path` with its segment cost (nothing when full or p is the last point).

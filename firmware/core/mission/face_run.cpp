@@ -253,6 +253,29 @@ FaceRunStatus planFaceRun(const Grid& grid, const RiskMap& risk, const Viewpoint
   return FaceRunStatus::ok;
 }
 
+bool sameFaceLine(const Vec2f& a_start, const Vec2f& a_end, const Vec2f& b_start,
+                  const Vec2f& b_end) {
+  if (!isFinite(a_start) || !isFinite(a_end) || !isFinite(b_start) || !isFinite(b_end)) {
+    return false;
+  }
+  const Vec2f a = a_end - a_start;
+  const Vec2f b = b_end - b_start;
+  const float a_len = a.norm();
+  const float b_len = b.norm();
+  constexpr float kMinLineM = 1.0e-3f;
+  if (!(a_len >= kMinLineM) || !(b_len >= kMinLineM)) return false;
+  const Vec2f a_dir = a / a_len;
+  if (!(a_dir.dot(b / b_len) >= std::cos(kSameFaceAngleRad))) return false;
+  const Vec2f mid = 0.5f * (b_start + b_end) - a_start;
+  const float across_m = std::fabs(a_dir.x() * mid.y() - a_dir.y() * mid.x());
+  if (!(across_m <= kSameFaceOffsetM)) return false;
+  // b's extent along a, clipped to a's: the part of b flown beside a.
+  const float t0 = (b_start - a_start).dot(a_dir);
+  const float t1 = (b_end - a_start).dot(a_dir);
+  const float beside_m = std::min(std::max(t0, t1), a_len) - std::max(std::min(t0, t1), 0.0f);
+  return beside_m >= kSameFaceOverlap * std::fabs(t1 - t0);
+}
+
 const char* describe(LineCut c) {
   switch (c) {
     case LineCut::no_structure: return "no structure near the cut (box edge or outliers)";

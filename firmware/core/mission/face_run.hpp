@@ -87,6 +87,18 @@ struct FaceRun {
 FaceRunStatus planFaceRun(const Grid& grid, const RiskMap& risk, const Viewpoint& vp,
                           const FaceRunParams& params, FaceRun& run);
 
+// MIS-23: whether run line b (b_start -> b_end, flown in that direction) flies the same face as
+// the earlier line a: directions within kSameFaceAngleRad of each other, signed (the camera looks
+// to one side, so the two walls of a 5 m gap, whose stand-off lines coincide, are flown in
+// opposite directions), b's middle within kSameFaceOffsetM of a's line, and at least
+// kSameFaceOverlap of b's length beside a (a face found longer since is a new face: its new part
+// was never flown). False for a line shorter than a millimetre or non-finite ends. O(1).
+constexpr float kSameFaceAngleRad = 0.34906585f;  // 20 deg
+constexpr float kSameFaceOffsetM = 1.0f;
+constexpr float kSameFaceOverlap = 0.8f;
+bool sameFaceLine(const Vec2f& a_start, const Vec2f& a_end, const Vec2f& b_start,
+                  const Vec2f& b_end);
+
 // What cut a run's line at its start (MIS-19), told by the obstacle cell nearest to a point
 // of the line that was refused (the explorer asks one cell before the line's start), among the
 // cells of the structures `objects` tracks and does not ignore: a single outlier cell, or an

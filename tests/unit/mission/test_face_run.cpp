@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "firmware/core/mission/face_run.hpp"
@@ -269,4 +270,37 @@ TEST_CASE("MIS-18 bad inputs get a defined answer; planning a run allocates noth
   const FaceRunStatus status = planFaceRun(g_grid, g_risk, vp, FaceRunParams{}, run);
   CHECK(guard.allocations() == 0);
   CHECK(status == FaceRunStatus::ok);
+}
+
+TEST_CASE("MIS-23 sameFaceLine tells a second flight of a face from another face", "[face_run]") {
+  // The earlier run: 20 m east along north = 2.5 (the camera on the left looks north at a wall).
+  const Vec2f a0(2.5f, 0.0f), a1(2.5f, 20.0f);
+  SECTION("the same line, or one shifted a little across and along it, is the same face") {
+    CHECK(sameFaceLine(a0, a1, a0, a1));
+    CHECK(sameFaceLine(a0, a1, Vec2f(3.3f, 1.0f), Vec2f(3.3f, 19.0f)));  // 0.8 m across
+    CHECK(sameFaceLine(a0, a1, Vec2f(2.5f, 3.0f), Vec2f(2.5f, 23.0f)));  // 85 % beside a
+    // 15 deg off the earlier line's direction, its middle on it.
+    const float off = degToRad(15.0f);
+    const Vec2f mid(2.5f, 10.0f), half = 9.0f * Vec2f(std::sin(off), std::cos(off));
+    CHECK(sameFaceLine(a0, a1, mid - half, mid + half));
+  }
+  SECTION("flown the other way: the wall across a gap, whose stand-off line coincides") {
+    CHECK_FALSE(sameFaceLine(a0, a1, a1, a0));
+  }
+  SECTION("too far across, too oblique, or mostly beyond the earlier line's ends") {
+    CHECK_FALSE(sameFaceLine(a0, a1, Vec2f(3.6f, 0.0f), Vec2f(3.6f, 20.0f)));  // 1.1 m across
+    const float off = degToRad(25.0f);
+    const Vec2f mid(2.5f, 10.0f), half = 9.0f * Vec2f(std::sin(off), std::cos(off));
+    CHECK_FALSE(sameFaceLine(a0, a1, mid - half, mid + half));
+    // The face found longer since: 40 m, of which 20 m beside the earlier line.
+    CHECK_FALSE(sameFaceLine(a0, a1, Vec2f(2.5f, 0.0f), Vec2f(2.5f, 40.0f)));
+    CHECK_FALSE(sameFaceLine(a0, a1, Vec2f(2.5f, 25.0f), Vec2f(2.5f, 45.0f)));  // no overlap
+  }
+  SECTION("degenerate or non-finite lines are no face") {
+    CHECK_FALSE(sameFaceLine(a0, a0, a0, a1));
+    CHECK_FALSE(sameFaceLine(a0, a1, a1, a1));
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    CHECK_FALSE(sameFaceLine(a0, a1, Vec2f(nan, 0.0f), a1));
+    CHECK_FALSE(sameFaceLine(Vec2f(2.5f, nan), a1, a0, a1));
+  }
 }
