@@ -15,7 +15,7 @@ target_link_libraries(uvp_sim
 target_compile_options(uvp_sim PRIVATE -Wshadow -Wpedantic)
 
 # The real firmware behind the Autonomy boundary (FlightApp + Explorer over the in-process bus).
-add_library(uvp_sim_firmware STATIC firmware_autonomy.cpp)
+add_library(uvp_sim_firmware STATIC firmware_autonomy.cpp firmware_tuning.cpp)
 target_link_libraries(uvp_sim_firmware
   PUBLIC uvp_sim uvp_replay uvp_exec uvp_mission uvp_hal uvp_protocols PRIVATE uvp_host_flags)
 

@@ -39,14 +39,16 @@ std::string usageText() {
   return "usage: uvp-sim [WORLD.yaml] [--seed N] [--out DIR] [--noise none|default|harsh]\n"
          "               [--max-time S] [--seeds A..B] [--shard i/n] [--can IFACE [--time-scale K]]\n"
          "               [--autonomy NAME] [--current N,E] [--stop-on-collision] [--quiet]\n"
-         "               [--write-fw-config FILE]\n"
+         "               [--write-fw-config FILE] [--tune KEY=VALUE ...]\n"
          "  WORLD.yaml  world file (../shared/worlds/FORMAT.md); default: built-in single-block\n"
          "  --seeds A..B  campaign over seeds A to B inclusive; --shard i/n runs every n-th (0 <= i < n)\n"
          "  --autonomy    'firmware' (default) or a test driver such as 'scripted'\n"
          "  --current N,E constant water current [m/s]\n"
          "  --can IFACE   play navigation, sonar head and commander on SocketCAN IFACE for a\n"
          "                separately running uvp-fw (same --time-scale K on both; K > 1 is a test aid)\n"
-         "  --write-fw-config FILE  write the uvp-fw config for this world and seed, then exit\n";
+         "  --write-fw-config FILE  write the uvp-fw config for this world and seed, then exit\n"
+         "  --tune KEY=VALUE  set one field of the in-process firmware's tuning (repeatable; an\n"
+         "                unknown key is refused with the list of keys), for sensitivity campaigns\n";
 }
 
 CliOptions parseCli(const std::vector<std::string>& a) {
@@ -112,6 +114,13 @@ CliOptions parseCli(const std::vector<std::string>& a) {
       if (comma == std::string::npos) throw UsageError("--current: expected N,E in m/s, got '" + v + "'");
       o.current_ne = V2(parseDouble(f, v.substr(0, comma)), parseDouble(f, v.substr(comma + 1)));
       if (o.current_ne.norm() > 2.0) throw UsageError("--current: more than 2 m/s is not a plausible current");
+    } else if (f == "--tune") {
+      const std::string v = value();
+      const auto eq = v.find('=');
+      if (eq == std::string::npos || eq == 0) {
+        throw UsageError("--tune: expected KEY=VALUE, got '" + v + "'");
+      }
+      o.tune.emplace_back(v.substr(0, eq), parseDouble("--tune " + v.substr(0, eq), v.substr(eq + 1)));
     } else if (f == "--stop-on-collision") {
       o.stop_on_collision = true;
     } else if (f == "--quiet" || f == "-q") {
@@ -246,6 +255,11 @@ CampaignSummary runCampaign(const World& world, const CliOptions& opt, const Aut
   j["noise"] = noisePresetName(opt.noise.value_or(NoisePreset::default_noise));
   j["seeds"] = {opt.seed_first, opt.seed_last};
   j["shard"] = std::to_string(opt.shard_index) + "/" + std::to_string(opt.shard_count);
+  if (!opt.tune.empty()) {
+    nlohmann::json tune = nlohmann::json::object();  // the --tune settings, last one of a key wins
+    for (const auto& t : opt.tune) tune[t.first] = t.second;
+    j["tuning_overrides"] = tune;
+  }
   j["runs"] = runs;
   j["aggregate"] = aggregate(out.runs);
   j["wall_time_s"] = wall;
@@ -289,6 +303,14 @@ int runCli(int argc, char** argv, const std::vector<AutonomyFactory>& factories)
       for (const auto& f : factories) names += (names.empty() ? "" : ", ") + f.name;
       throw UsageError("--autonomy: '" + opt.autonomy + "' is not linked into this build (available: " +
                        (names.empty() ? "none" : names) + ")");
+    }
+    if (!opt.tune.empty()) {
+      if (!factory->check_tune) {
+        throw UsageError("--tune: autonomy '" + factory->name +
+                         "' takes no tuning (only the in-process firmware does)");
+      }
+      const std::string why = factory->check_tune(opt);
+      if (!why.empty()) throw UsageError(why);
     }
     world = opt.world_path.empty() ? builtinWorld() : loadWorldFile(opt.world_path);
   } catch (const UsageError& e) {

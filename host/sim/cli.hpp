@@ -15,6 +15,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "host/sim/autonomy.hpp"
@@ -43,6 +44,8 @@ struct CliOptions {
   std::string autonomy = "firmware";
   V2 current_ne{0, 0};
   bool stop_on_collision = false;
+  // --tune KEY=VALUE, in the order given: fields of the firmware's tuning (firmware_tuning.hpp).
+  std::vector<std::pair<std::string, double>> tune;
   bool quiet = false;
   bool help = false;
 };
@@ -64,6 +67,9 @@ struct AutonomyFactory {
   // For the firmware: its uvp-fw config file text for a mission setup. When set, a single run
   // writes it to DIR/fw.conf (uvp-replay reads it) and --write-fw-config uses it.
   std::function<std::string(const MissionSetup&)> fw_config;
+  // For an autonomy that takes --tune: "" when every setting is one it knows, else the message.
+  // Unset: --tune is refused for this autonomy.
+  std::function<std::string(const CliOptions&)> check_tune;
 };
 // In --can mode runCli uses the factory named kCanAutonomyName (the real protocol on SocketCAN).
 inline constexpr const char* kCanAutonomyName = "can";

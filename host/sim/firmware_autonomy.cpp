@@ -43,6 +43,12 @@ FirmwareAutonomy::FirmwareAutonomy() : impl_(std::make_unique<Impl>()) {
   impl_->sim_bus = impl_->hub.attach();
   status_.reply_commander = kCommanderId;
 }
+FirmwareAutonomy::FirmwareAutonomy(const ExplorerTuning& tuning,
+                                   std::vector<std::pair<std::string, double>> overrides)
+    : FirmwareAutonomy() {
+  impl_->explorer.setTuning(tuning);
+  tuning_overrides_ = std::move(overrides);
+}
 FirmwareAutonomy::~FirmwareAutonomy() = default;
 
 bool FirmwareAutonomy::sendFromSim(const hal::CanFrame& frame) {
@@ -244,6 +250,11 @@ std::string FirmwareAutonomy::diagnosticsJson() const {
                {"setpoints_clamped", a.setpoints_clamped}, {"setpoints_rejected", a.setpoints_rejected},
                {"nav_timeouts", a.nav_timeouts}, {"sonar_timeouts", a.sonar_timeouts},
                {"servo_faults", a.servo_faults}, {"cmd_refused", a.cmd_refused}};
+  if (!tuning_overrides_.empty()) {
+    nlohmann::json tune = nlohmann::json::object();
+    for (const auto& t : tuning_overrides_) tune[t.first] = t.second;
+    j["tuning_overrides"] = tune;
+  }
   return j.dump(2);
 }
 

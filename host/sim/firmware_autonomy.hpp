@@ -15,10 +15,12 @@
 #include <deque>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "hal/can_frame.hpp"
 #include "host/replay/firmware_view.hpp"
+#include "firmware/core/mission/explorer.hpp"
 #include "host/sim/autonomy.hpp"
 
 namespace uvp::sim {
@@ -26,6 +28,10 @@ namespace uvp::sim {
 class FirmwareAutonomy final : public Autonomy {
  public:
   FirmwareAutonomy();
+  // With the Explorer's tuning replaced (--tune); `overrides` lists what was set, for
+  // autonomy.json.
+  FirmwareAutonomy(const ExplorerTuning& tuning,
+                   std::vector<std::pair<std::string, double>> overrides);
   ~FirmwareAutonomy() override;
 
   bool start(const MissionSetup& setup, std::string& err) override;
@@ -57,6 +63,7 @@ class FirmwareAutonomy final : public Autonomy {
   // doubling copied them all inside one control step (a 157 ms step in the soak).
   std::deque<hal::CanFrame> bus_frames_;
   std::int64_t heap_after_init_ = 0;
+  std::vector<std::pair<std::string, double>> tuning_overrides_;
   replay::FirmwareStatus status_{};  // what the firmware's frames said (heartbeat, replies)
 };
 

@@ -6,6 +6,7 @@
 #include "host/sim/can_autonomy.hpp"
 #include "host/sim/cli.hpp"
 #include "host/sim/firmware_autonomy.hpp"
+#include "host/sim/firmware_tuning.hpp"
 #include "host/sim/scripted_autonomy.hpp"
 
 int main(int argc, char** argv) {
@@ -18,10 +19,17 @@ int main(int argc, char** argv) {
   // The default: the flight firmware itself, over the in-process CAN bus.
   factories.push_back(AutonomyFactory{
       "firmware", false,
-      [](const World&, const CliOptions&) -> std::unique_ptr<Autonomy> {
-        return std::make_unique<FirmwareAutonomy>();
+      [](const World&, const CliOptions& o) -> std::unique_ptr<Autonomy> {
+        if (o.tune.empty()) return std::make_unique<FirmwareAutonomy>();
+        uvp::ExplorerTuning tuning;
+        (void)applyTuning(o.tune, tuning);  // checked by check_tune before any run
+        return std::make_unique<FirmwareAutonomy>(tuning, o.tune);
       },
-      fw_config});
+      fw_config,
+      [](const CliOptions& o) {
+        uvp::ExplorerTuning tuning;
+        return applyTuning(o.tune, tuning);
+      }});
   // --can IFACE: uvp-fw as a separate process, the real protocol over SocketCAN.
   factories.push_back(AutonomyFactory{
       kCanAutonomyName, false,
@@ -32,24 +40,24 @@ int main(int argc, char** argv) {
         co.quiet = o.quiet;
         return std::make_unique<CanAutonomy>(co);
       },
-      fw_config});
+      fw_config, nullptr});  // uvp-fw's tuning is its build's: no --tune
   factories.push_back(AutonomyFactory{
       "scripted", true,
       [](const World& w, const CliOptions&) -> std::unique_ptr<Autonomy> {
         return std::make_unique<ScriptedCircuitAutonomy>(w);
       },
-      nullptr});
+      nullptr, nullptr});
   factories.push_back(AutonomyFactory{
       "scripted-pivot", true,
       [](const World& w, const CliOptions&) -> std::unique_ptr<Autonomy> {
         return std::make_unique<ScriptedCircuitAutonomy>(w, 2.5, ScriptedCircuitAutonomy::Corners::pivot);
       },
-      nullptr});
+      nullptr, nullptr});
   factories.push_back(AutonomyFactory{
       "scripted-wide-pivot", true,
       [](const World& w, const CliOptions&) -> std::unique_ptr<Autonomy> {
         return std::make_unique<ScriptedCircuitAutonomy>(w, 2.5, ScriptedCircuitAutonomy::Corners::wide_pivot);
       },
-      nullptr});
+      nullptr, nullptr});
   return runCli(argc, argv, factories);
 }

@@ -116,9 +116,18 @@ if(TARGET uvp-sim)
   # itself (3161 s measured, two targets capped).
   add_test(NAME sim_harbor_harsh_face_flights_capped
            COMMAND sh -c "rm -rf '${_out}/harbor-face-cap' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/harbor.yaml' --quiet --noise harsh --seed 89 --out '${_out}/harbor-face-cap' && grep -Eq '\"face_flights_capped\": *[1-9]' '${_out}/harbor-face-cap/autonomy.json' && '$<TARGET_FILE:check_run>' metrics '${_out}/harbor-face-cap/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98")
+  # The same mission with the cap turned off through --tune (SIM-19): it runs into the time
+  # limit again, and autonomy.json records the setting. Shows both that the cap is what ends it
+  # and that --tune reaches the firmware.
+  add_test(NAME sim_harbor_harsh_face_flights_uncapped
+           COMMAND sh -c "rm -rf '${_out}/harbor-face-uncapped' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/harbor.yaml' --quiet --noise harsh --seed 89 --tune max_face_flights=0 --out '${_out}/harbor-face-uncapped' && grep -Eq '\"max_face_flights\": *0' '${_out}/harbor-face-uncapped/autonomy.json' && grep -Eq '\"face_flights_capped\": *0' '${_out}/harbor-face-uncapped/autonomy.json' && '$<TARGET_FILE:check_run>' metrics '${_out}/harbor-face-uncapped/metrics.json' --end-reason timeout --max-collisions 0")
+  # SIM-19: an unknown --tune key is refused (exit 2) with a message that names it.
+  add_test(NAME sim_cli_tune_unknown_key_refused
+           COMMAND sh -c "'$<TARGET_FILE:uvp-sim>' --quiet --tune nosuch=1 --out '${_out}/tune-refused' 2> '${_out}/tune-refused.err'; test $? -eq 2 && grep -q \"unknown key 'nosuch'\" '${_out}/tune-refused.err'")
   set_tests_properties(sim_face_runs_views sim_harbor_harsh_no_repeated_run sim_pivot_transit_views
                        sim_run_repeat_dropped_views sim_harbor_cut_line_pivot_views
                        sim_blocks4_no_gap_pivots sim_harbor_harsh_face_flights_capped
+                       sim_harbor_harsh_face_flights_uncapped sim_cli_tune_unknown_key_refused
                        PROPERTIES LABELS sim TIMEOUT 300)
 endif()
 

@@ -42,7 +42,7 @@ Px pixel(cairo_surface_t* s, int x, int y) {
 int run(std::vector<std::string> args) {
   std::vector<AutonomyFactory> f{{"scripted", true, [](const World& w, const CliOptions&) -> std::unique_ptr<Autonomy> {
                                     return std::make_unique<ScriptedCircuitAutonomy>(w);
-                                  }, nullptr}};
+                                  }, nullptr, nullptr}};
   args.insert(args.begin(), "uvp-sim");
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
@@ -177,11 +177,17 @@ TEST_CASE("SIM-14 command line parsing", "[sim][cli][SIM-14]") {
   CHECK(c.shard_index == 2);
   CHECK(c.shard_count == 3);
   CHECK(parseCli({}).autonomy == "firmware");  // the default is never a test driver
+  const CliOptions t = parseCli({"--tune", "los.lookahead_m=1.5", "--tune", "max_face_flights=0"});
+  REQUIRE(t.tune.size() == 2);
+  CHECK(t.tune[0] == std::make_pair(std::string("los.lookahead_m"), 1.5));
+  CHECK(t.tune[1] == std::make_pair(std::string("max_face_flights"), 0.0));
   for (const std::vector<std::string>& bad :
        std::vector<std::vector<std::string>>{{"--bogus"}, {"--seed"}, {"--seed", "-1"}, {"--noise", "loud"},
                                              {"--max-time", "0"}, {"--seeds", "5..1"}, {"--seeds", "3"},
                                              {"--shard", "1/2"}, {"--seeds", "1..2", "--shard", "2/2"},
-                                             {"a.yaml", "b.yaml"}, {"--current", "9,9"}, {"--can", ""}}) {
+                                             {"a.yaml", "b.yaml"}, {"--current", "9,9"}, {"--can", ""},
+                                             {"--tune"}, {"--tune", "k"}, {"--tune", "=1"},
+                                             {"--tune", "k=abc"}, {"--tune", "k=inf"}}) {
     INFO(bad[0]);
     CHECK_THROWS_AS(parseCli(bad), UsageError);
   }
@@ -203,6 +209,8 @@ TEST_CASE("SIM-14 exit codes", "[sim][cli][SIM-14]") {
   CHECK(run({"--bogus"}) == 2);
   CHECK(run({"--out", d.string()}) == 2);  // no firmware autonomy linked: refused, never a silent fallback
   CHECK(run({"--autonomy", "scripted", "--can", "vcan0"}) == 2);
+  // SIM-19: a test driver takes no tuning; refused, not ignored.
+  CHECK(run({"--autonomy", "scripted", "--tune", "los.lookahead_m=1.5", "--quiet"}) == 2);
   std::ofstream(d / "bad.yaml") << "version: 1\nname: x\n";
   CHECK(run({(d / "bad.yaml").string(), "--autonomy", "scripted", "--quiet"}) == 2);
   CHECK(run({(d / "missing.yaml").string(), "--autonomy", "scripted", "--quiet"}) == 2);
