@@ -35,6 +35,12 @@ double parseDouble(const std::string& flag, const std::string& v) {
 
 }  // namespace
 
+nlohmann::json tuningOverridesJson(const std::vector<std::pair<std::string, double>>& tune) {
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& t : tune) out[t.first] = t.second;
+  return out;
+}
+
 std::string usageText() {
   return "usage: uvp-sim [WORLD.yaml] [--seed N] [--out DIR] [--noise none|default|harsh]\n"
          "               [--max-time S] [--seeds A..B] [--shard i/n] [--can IFACE [--time-scale K]]\n"
@@ -255,11 +261,7 @@ CampaignSummary runCampaign(const World& world, const CliOptions& opt, const Aut
   j["noise"] = noisePresetName(opt.noise.value_or(NoisePreset::default_noise));
   j["seeds"] = {opt.seed_first, opt.seed_last};
   j["shard"] = std::to_string(opt.shard_index) + "/" + std::to_string(opt.shard_count);
-  if (!opt.tune.empty()) {
-    nlohmann::json tune = nlohmann::json::object();  // the --tune settings, last one of a key wins
-    for (const auto& t : opt.tune) tune[t.first] = t.second;
-    j["tuning_overrides"] = tune;
-  }
+  if (!opt.tune.empty()) j["tuning_overrides"] = tuningOverridesJson(opt.tune);
   j["runs"] = runs;
   j["aggregate"] = aggregate(out.runs);
   j["wall_time_s"] = wall;

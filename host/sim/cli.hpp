@@ -50,6 +50,10 @@ struct CliOptions {
   bool help = false;
 };
 
+// The --tune settings as a JSON object (key: value; the last setting of a key wins), as the
+// campaign summary and autonomy.json record them under "tuning_overrides".
+nlohmann::json tuningOverridesJson(const std::vector<std::pair<std::string, double>>& tune);
+
 // Parses argv (argv[0] skipped). Throws UsageError with a one-line message.
 CliOptions parseCli(const std::vector<std::string>& args);
 std::string usageText();

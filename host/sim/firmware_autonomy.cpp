@@ -12,6 +12,7 @@
 #include "hal/inprocess/inprocess_bus.hpp"
 #include "host/replay/firmware_view.hpp"
 #include "host/replay/replay.hpp"
+#include "host/sim/cli.hpp"
 #include "protocols/channel.hpp"
 #include "protocols/codec.hpp"
 
@@ -221,7 +222,7 @@ std::string FirmwareAutonomy::diagnosticsJson() const {
       discarded[describe(static_cast<DiscardReason>(r))] = g.discarded[static_cast<std::size_t>(r)];
     }
     nlohmann::json structures = nlohmann::json::array();
-    for (const Structure& st : x.objects().structures()) {
+    for (const uvp::Structure& st : x.objects().structures()) {
       if (st.ignored) continue;
       structures.push_back({{"id", st.id}, {"cells", st.cell_count}, {"viewed", st.viewed_cells},
                             {"area_m2", st.area_m2}});
@@ -250,11 +251,7 @@ std::string FirmwareAutonomy::diagnosticsJson() const {
                {"setpoints_clamped", a.setpoints_clamped}, {"setpoints_rejected", a.setpoints_rejected},
                {"nav_timeouts", a.nav_timeouts}, {"sonar_timeouts", a.sonar_timeouts},
                {"servo_faults", a.servo_faults}, {"cmd_refused", a.cmd_refused}};
-  if (!tuning_overrides_.empty()) {
-    nlohmann::json tune = nlohmann::json::object();
-    for (const auto& t : tuning_overrides_) tune[t.first] = t.second;
-    j["tuning_overrides"] = tune;
-  }
+  if (!tuning_overrides_.empty()) j["tuning_overrides"] = tuningOverridesJson(tuning_overrides_);
   return j.dump(2);
 }
 

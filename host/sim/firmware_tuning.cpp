@@ -46,13 +46,13 @@ const TuningField kFields[] = {
 #undef UVP_REAL
 #undef UVP_COUNT
 
-std::string keyList() {
-  std::string out;
-  for (const TuningField& f : kFields) out += (out.empty() ? "" : ", ") + std::string(f.key);
+}  // namespace
+
+std::vector<std::string> tuningKeys() {
+  std::vector<std::string> out;
+  for (const TuningField& f : kFields) out.emplace_back(f.key);
   return out;
 }
-
-}  // namespace
 
 std::string applyTuning(const std::vector<TuneSetting>& settings, ExplorerTuning& tuning) {
   for (const TuneSetting& s : settings) {
@@ -61,7 +61,9 @@ std::string applyTuning(const std::vector<TuneSetting>& settings, ExplorerTuning
       if (s.first == f.key) field = &f;
     }
     if (field == nullptr) {
-      return "--tune: unknown key '" + s.first + "' (known: " + keyList() + ")";
+      std::string known;
+      for (const std::string& k : tuningKeys()) known += (known.empty() ? "" : ", ") + k;
+      return "--tune: unknown key '" + s.first + "' (known: " + known + ")";
     }
     if (field->real != nullptr) {
       *field->real(tuning) = static_cast<float>(s.second);
@@ -75,12 +77,6 @@ std::string applyTuning(const std::vector<TuneSetting>& settings, ExplorerTuning
     *field->count(tuning) = static_cast<std::uint32_t>(v);
   }
   return "";
-}
-
-std::vector<std::string> tuningKeys() {
-  std::vector<std::string> out;
-  for (const TuningField& f : kFields) out.emplace_back(f.key);
-  return out;
 }
 
 }  // namespace uvp::sim
