@@ -234,6 +234,25 @@ TEST_CASE("MIS-18 in a 5 m gap between two blocks the turn moves out along the l
   CHECK((run.exit_ne - run.line_end_ne).norm() <= params.pivot_distance_m + 1e-3f);
 }
 
+TEST_CASE("MIS-18 a 2 m face is no run at the default min_face_m (3 m); at 1.5 m it is, square",
+          "[face_run]") {
+  // A 2 m x 1.5 m post: its south face spans four cells, 1.5 m between their centres.
+  const Block post{0.0f, 1.5f, -1.0f, 1.0f};
+  makeMap({post});
+  const Viewpoint vp = cameraViewpoint(Vec2f(0.0f, 0.0f), 180.0f);
+  FaceRunParams params;
+  FaceRun run;
+  CHECK(planFaceRun(g_grid, g_risk, vp, params, run) == FaceRunStatus::no_face);
+  params.min_face_m = 1.5f;
+  REQUIRE(planFaceRun(g_grid, g_risk, vp, params, run) == FaceRunStatus::ok);
+  CHECK(run.face_length_m == Approx(1.5f).margin(0.15f));
+  CHECK(headingErrorDeg(run.heading_rad, -90.0f) < 1.0f);
+  CHECK(std::fabs(run.line_start_ne.x() - (0.0f - 2.5f)) < 0.4f);
+  // The line runs past both ends by the lead, as on a long face.
+  CHECK(run.line_start_ne.y() >= 1.0f + params.lead_m - 0.5f);
+  CHECK(run.line_end_ne.y() <= -1.0f - params.lead_m + 0.5f);
+}
+
 TEST_CASE("MIS-18 bad inputs get a defined answer; planning a run allocates nothing", "[face_run]") {
   const Block block{0.0f, 4.0f, -6.0f, 6.0f};
   makeMap({block});
