@@ -45,7 +45,7 @@ FirmwareAutonomy::FirmwareAutonomy() : impl_(std::make_unique<Impl>()) {
   status_.reply_commander = kCommanderId;
 }
 FirmwareAutonomy::FirmwareAutonomy(const ExplorerTuning& tuning,
-                                   std::vector<std::pair<std::string, double>> overrides)
+                                   std::vector<TuneSetting> overrides)
     : FirmwareAutonomy() {
   impl_->explorer.setTuning(tuning);
   tuning_overrides_ = std::move(overrides);

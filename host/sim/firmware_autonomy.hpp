@@ -22,6 +22,7 @@
 #include "host/replay/firmware_view.hpp"
 #include "firmware/core/mission/explorer.hpp"
 #include "host/sim/autonomy.hpp"
+#include "host/sim/firmware_tuning.hpp"
 
 namespace uvp::sim {
 
@@ -31,7 +32,7 @@ class FirmwareAutonomy final : public Autonomy {
   // With the Explorer's tuning replaced (--tune); `overrides` lists what was set, for
   // autonomy.json.
   FirmwareAutonomy(const ExplorerTuning& tuning,
-                   std::vector<std::pair<std::string, double>> overrides);
+                   std::vector<TuneSetting> overrides);
   ~FirmwareAutonomy() override;
 
   bool start(const MissionSetup& setup, std::string& err) override;
@@ -63,7 +64,7 @@ class FirmwareAutonomy final : public Autonomy {
   // doubling copied them all inside one control step (a 157 ms step in the soak).
   std::deque<hal::CanFrame> bus_frames_;
   std::int64_t heap_after_init_ = 0;
-  std::vector<std::pair<std::string, double>> tuning_overrides_;
+  std::vector<TuneSetting> tuning_overrides_;
   replay::FirmwareStatus status_{};  // what the firmware's frames said (heartbeat, replies)
 };
 
