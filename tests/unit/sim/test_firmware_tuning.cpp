@@ -13,13 +13,13 @@ TEST_CASE("SIM-19 --tune sets the named tuning fields, in order", "[sim][cli][SI
   ExplorerTuning t;
   const ExplorerTuning defaults;
   CHECK(applyTuning({{"view.camera_standoff_m", 2.8}, {"max_face_flights", 0.0},
-                     {"los.lookahead_m", 1.0}, {"los.lookahead_m", 1.5}, {"face_run.min_face_m", 3.0}},
+                     {"los.lookahead_m", 1.0}, {"los.lookahead_m", 1.5}, {"face_run.min_face_m", 1.5}},
                     t)
             .empty());
   CHECK(t.view.camera_standoff_m == 2.8f);
   CHECK(t.max_face_flights == 0u);
   CHECK(t.los.lookahead_m == 1.5f);  // the last setting of a key wins
-  CHECK(t.face_run.min_face_m == 3.0f);
+  CHECK(t.face_run.min_face_m == 1.5f);  // not its default (3 m), so the key must reach it
   // Nothing else moved.
   CHECK(t.view.range_standoff_m == defaults.view.range_standoff_m);
   CHECK(t.risk.influence_m == defaults.risk.influence_m);
