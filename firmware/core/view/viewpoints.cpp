@@ -464,14 +464,24 @@ std::uint32_t ViewpointGenerator::appendWideRangeFrontier(const Grid& grid,
   const std::int32_t cells = geo.cellCount();
   // Bound: one pass over the box, bounded work per candidate (as generate()).
   for (std::int32_t i = 0; i < cells; ++i) {
-    if (grid.cell(i).label != CellLabel::occplane) continue;
+    const CellLabel label = grid.cell(i).label;
+    if (label != CellLabel::occplane && label != CellLabel::unseen) continue;
     const CellCoord c = geo.coordOf(i);
     Viewpoint vp;
     vp.target = c;
-    // Cells beside an obstacle were generate()'s candidates already.
-    if (findRangeAnchor(grid, objects, c, 1, vp) != AnchorSearch::no_obstacle) continue;
-    if (findRangeAnchor(grid, objects, c, 2, vp) != AnchorSearch::found) continue;
-    ++stats_.range_wide_candidates;
+    if (label == CellLabel::occplane) {
+      // Cells beside an obstacle were generate()'s candidates already.
+      if (findRangeAnchor(grid, objects, c, 1, vp) != AnchorSearch::no_obstacle) continue;
+      if (findRangeAnchor(grid, objects, c, 2, vp) != AnchorSearch::found) continue;
+      ++stats_.range_wide_candidates;
+    } else {
+      // A structure that runs on into cells no beam has reached: the unseen cells beside it
+      // that touch mapped water are where the sonar must look next. Unseen cells behind a wall
+      // touch no water and are left to the occplane frontier.
+      if (!hasNeighbourLabelled4(grid, c, CellLabel::empty)) continue;
+      if (findRangeAnchor(grid, objects, c, 1, vp) != AnchorSearch::found) continue;
+      ++stats_.range_unseen_candidates;
+    }
     consider(grid, vp, out);
   }
   const std::uint32_t added = static_cast<std::uint32_t>(out.size() - before);

@@ -138,7 +138,8 @@ struct GenerateStats {
   std::uint32_t camera_candidates = 0;
   std::uint32_t camera_fallback_candidates = 0;  // surface cells tried for stuck structures
   std::uint32_t camera_fallback_kept = 0;        // viewpoints the fallback added
-  std::uint32_t range_wide_candidates = 0;  // end-game frontier cells tried (VIEW-25)
+  std::uint32_t range_wide_candidates = 0;  // end-game frontier occplane cells tried (VIEW-25)
+  std::uint32_t range_unseen_candidates = 0;  // end-game frontier unseen cells tried (VIEW-25)
   std::uint32_t range_wide_kept = 0;        // viewpoints the end-game frontier added
   std::uint32_t skipped_no_structure = 0;  // target's structure untracked or ignored
   std::uint32_t range_turned = 0;          // range viewpoints placed off the normal (VIEW-23)
@@ -182,11 +183,14 @@ class ViewpointGenerator {
   std::uint32_t appendFallback(const Grid& grid, const ObjectMap& objects,
                                const StructureMask& stuck, ViewpointSet& out);
 
-  // End-game frontier (VIEW-25): range candidates from the occplane cells with no obstacle among
-  // their 8 neighbours but one of a usable structure two cells away (the 5 x 5 neighbourhood of
-  // VIEW-01), appended to `out`. For the caller to use once nothing else is left: the end face
-  // of a wall seen only at grazing angles is mapped with a one-cell gap to its frontier, which
-  // generate() does not see. Returns the viewpoints added. O(cells).
+  // End-game frontier (VIEW-25): range candidates appended to `out` from
+  //  - the occplane cells with no obstacle among their 8 neighbours but one of a usable
+  //    structure two cells away (the 5 x 5 neighbourhood of VIEW-01): the end face of a wall
+  //    seen only at grazing angles is mapped with a one-cell gap to its frontier;
+  //  - the unseen cells with an obstacle of a usable structure among their 8 neighbours and an
+  //    empty cell among their 4: a wall whose far end no beam has reached yet.
+  // generate() looks at neither. For the caller to use once nothing else is left. Returns the
+  // viewpoints added. O(cells).
   std::uint32_t appendWideRangeFrontier(const Grid& grid, const ObjectMap& objects,
                                         ViewpointSet& out);
 

@@ -662,3 +662,59 @@ TEST_CASE("VIEW-V16 the end-game frontier takes occplane cells one empty cell aw
   CHECK(g_gen.appendWideRangeFrontier(g_grid, g_objects, g_set) == 0);
   CHECK(g_set.size() == n);
 }
+
+TEST_CASE("VIEW-V17 the end-game frontier takes the unseen cells where a wall runs on past the mapped water",
+          "[view][viewpoints][VIEW-V17][VIEW-25]") {
+  // A wall (rows 50-51) from the box's west edge to col 40, mapped from the south; east of col
+  // 40 no beam has reached (unseen, rows 45 and up), and north of the wall is unseen too (behind
+  // it). The wall may run on east: the unseen cell at its end that touches the water is the
+  // frontier.
+  REQUIRE(makeBox(g_grid, 40.0f, 0.5f));
+  fill(g_grid, CellLabel::empty);
+  paintRect(g_grid, 45, 41, 79, 79, CellLabel::unseen);
+  paintRect(g_grid, 52, 0, 79, 40, CellLabel::unseen);
+  paintRect(g_grid, 50, 0, 51, 40, CellLabel::occupied);
+  const ViewParams p;
+  REQUIRE(run(p) == GenerateStatus::ok);
+  for (const Viewpoint& v : g_set) CHECK(g_grid.label(v.target) != CellLabel::unseen);
+  CHECK(g_gen.stats().range_unseen_candidates == 0);  // generate() alone never takes unseen cells
+
+  const std::size_t before = g_set.size();
+  const std::uint32_t added = g_gen.appendWideRangeFrontier(g_grid, g_objects, g_set);
+  CHECK(added == g_set.size() - before);
+  CHECK(added > 0);
+  CHECK(g_gen.stats().range_unseen_candidates >= 1);
+  CHECK(g_gen.stats().range_wide_kept == added);
+  bool wall_end = false;
+  for (std::size_t i = before; i < g_set.size(); ++i) {
+    const Viewpoint& v = g_set[i];
+    INFO("added " << v.target.north << "," << v.target.east);
+    CHECK(v.kind == ViewpointKind::range);
+    CHECK(g_grid.label(v.target) == CellLabel::unseen);
+    CHECK(chebyshev(v.anchor, v.target) == 1);
+    CHECK(isObstacle(g_grid.label(v.anchor)));
+    CHECK(v.structure == g_objects.structureOf(v.anchor));
+    // Only the water side: the unseen cells behind the wall touch no empty cell.
+    CHECK(v.target.north < 50);
+    const Vec2f target_c = g_grid.geometry().centreOf(v.target);
+    CHECK((v.position_ne - target_c).norm() == Approx(p.range_standoff_m).margin(kTol));
+    CHECK(g_grid.label(g_grid.geometry().cellOf(v.position_ne)) == CellLabel::empty);
+    CHECK(circleClearOfObstacles(g_grid, v.position_ne, p.vehicle_radius_m));
+    CHECK(lineOfSightClear(g_grid, v.position_ne, v.target));
+    if (v.target.north == 49 && v.target.east == 41) wall_end = true;
+  }
+  CHECK(wall_end);
+
+  // Once beams have mapped past the end (more wall to col 50, water beyond it, the shadow east
+  // of it occluded), the unseen cells left are behind the wall: no candidate among them.
+  paintRect(g_grid, 45, 41, 49, 79, CellLabel::empty);
+  paintRect(g_grid, 50, 41, 51, 50, CellLabel::occupied);
+  paintRect(g_grid, 50, 51, 51, 79, CellLabel::empty);
+  paintRect(g_grid, 52, 51, 79, 79, CellLabel::occluded);
+  markOccplane(g_grid);
+  REQUIRE(g_grid.label(CellCoord{52, 45}) == CellLabel::unseen);
+  REQUIRE(run(p) == GenerateStatus::ok);
+  const std::size_t mapped = g_set.size();
+  (void)g_gen.appendWideRangeFrontier(g_grid, g_objects, g_set);
+  for (std::size_t i = mapped; i < g_set.size(); ++i) CHECK(g_grid.label(g_set[i].target) != CellLabel::unseen);
+}
