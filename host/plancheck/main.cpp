@@ -3,13 +3,15 @@
 //
 // Same for both planners: the box as bounds, RiskMap::stateValid as the state validity checker
 // (OMPL checks motions with its DiscreteMotionValidator at a resolution of one cell; ours checks
-// the swept circle exactly), RiskMap::segmentCost as the motion cost (an OMPL objective), the
+// the swept circle exactly), RiskMap::edgeCost as the motion cost (an OMPL objective: the risk
+// integral, plus the directed camera term when the problem has one, PLAN-24; OMPL is then told
+// the objective is not symmetric and costs both directions of a rewire), the
 // iteration budget, the steering range, goal bias 0.05, k-nearest rewiring with rewire factor
 // 1.1, and fixed seeds. Every path of ours is re-checked with OMPL's validity checker every
 // tenth of a cell along its length.
 //
 //   uvp-plancheck --random N --seed S [--iterations I] [--slice J] [--range M] [--arena FILE]
-//                 [--export DIR] [--verbose] [--ours-only]
+//                 [--camera-weight W] [--export DIR] [--verbose] [--ours-only]
 //   uvp-plancheck --problems DIR [...same options]
 //
 // Exit 0 after printing the JSON; 2 with a one-line message for bad input.
@@ -68,6 +70,7 @@ struct Options {
   std::string export_dir;
   bool verbose = false;
   bool skip_ompl = false;  // --ours-only: profiling aid, no comparison
+  double camera_weight = -1.0;  // --camera-weight: the random problems' camera term (< 0: none)
 };
 
 struct RunResult {
@@ -85,7 +88,8 @@ struct RunResult {
 [[noreturn]] void usage(const std::string& why) {
   std::cerr << "uvp-plancheck: " << why
             << " (usage: uvp-plancheck --random N --seed S | --problems DIR [--seed S] [--iterations I]"
-               " [--slice J] [--range M] [--arena FILE] [--export DIR] [--verbose] [--ours-only])\n";
+               " [--slice J] [--range M] [--arena FILE] [--camera-weight W] [--export DIR] [--verbose]"
+               " [--ours-only])\n";
   std::exit(2);
 }
 
@@ -108,6 +112,7 @@ Options parse(int argc, char** argv) {
       else if (a == "--export") o.export_dir = value(i);
       else if (a == "--verbose") o.verbose = true;
       else if (a == "--ours-only") o.skip_ompl = true;
+      else if (a == "--camera-weight") o.camera_weight = std::stod(value(i));
       else usage("unknown option " + a);
     }
   } catch (const std::logic_error&) {
@@ -118,6 +123,10 @@ Options parse(int argc, char** argv) {
   if (o.iterations == 0) usage("--iterations must be > 0");
   if (o.slice == 0) usage("--slice must be > 0");
   if (o.range_m < 0.0) usage("--range must be >= 0");
+  if (o.camera_weight != -1.0) {
+    if (!(o.camera_weight >= 0.0)) usage("--camera-weight must be >= 0");
+    if (!o.problems_dir.empty()) usage("--camera-weight is for --random (a query carries its own)");
+  }
   return o;
 }
 
@@ -126,18 +135,21 @@ Vec2f toVec(const ob::State* s) {
   return Vec2f(static_cast<float>(r->values[0]), static_cast<float>(r->values[1]));
 }
 
-// The firmware's risk-integral cost as an OMPL objective.
+// The firmware planner's edge cost as an OMPL objective: the risk integral, plus the camera term.
 class RiskIntegralObjective : public ob::OptimizationObjective {
  public:
   RiskIntegralObjective(const ob::SpaceInformationPtr& si, const uvp::RiskMap& map)
       : ob::OptimizationObjective(si), map_(map) {
-    description_ = "risk integral (1 + k risk) ds";
+    description_ = map.cameraAware() ? "risk integral (1 + k risk) ds + camera exposure (directed)"
+                                     : "risk integral (1 + k risk) ds";
   }
   ob::Cost stateCost(const ob::State*) const override { return identityCost(); }
   ob::Cost motionCost(const ob::State* a, const ob::State* b) const override {
     ++calls;
-    return ob::Cost(static_cast<double>(map_.segmentCost(toVec(a), toVec(b))));
+    return ob::Cost(static_cast<double>(map_.edgeCost(toVec(a), toVec(b))));
   }
+  // RRTstar reads this at setup: with the camera term, a -> b and b -> a cost differently.
+  bool isSymmetric() const override { return !map_.cameraAware(); }
 
  private:
   const uvp::RiskMap& map_;
@@ -377,6 +389,7 @@ int main(int argc, char** argv) {
   int ours_success = 0, ompl_success = 0, ours_invalid = 0, ompl_invalid = 0;
   double ours_time = 0.0, ompl_time = 0.0;
   std::uint64_t ours_iters = 0, ompl_iters = 0, ours_fallbacks = 0;
+  int camera_aware_problems = 0;
   nlohmann::json per_problem = nlohmann::json::array();
 
   for (int i = 0; i < count; ++i) {
@@ -384,6 +397,7 @@ int main(int argc, char** argv) {
     try {
       p = o.problems_dir.empty() ? uvp::plancheck::generateProblem(rng, i)
                                  : uvp::plancheck::loadProblem(queries[static_cast<std::size_t>(i)]);
+      if (o.camera_weight >= 0.0) p.risk.camera_weight = static_cast<float>(o.camera_weight);
       if (!o.export_dir.empty()) uvp::plancheck::writeProblem(p, o.export_dir, p.name);
     } catch (const std::exception& e) {
       usage(e.what());
@@ -392,6 +406,7 @@ int main(int argc, char** argv) {
       usage(p.name + ": " + uvp::describe(e));
     }
     if (g_risk.refresh(*p.grid) != uvp::RiskMapError::ok) usage(p.name + ": risk map refresh failed");
+    camera_aware_problems += g_risk.cameraAware() ? 1 : 0;
     if (!g_risk.stateValid(p.start_ne) || !g_risk.stateValid(p.goal_ne)) {
       usage(p.name + ": start or goal is not a valid state");
     }
@@ -437,6 +452,7 @@ int main(int argc, char** argv) {
   j["source"] = o.problems_dir.empty() ? "random" : o.problems_dir;
   j["seed"] = o.seed;
   j["iterations"] = o.iterations;
+  j["camera_aware_problems"] = camera_aware_problems;  // PLAN-24: directed objective on both sides
   j["ours_slice"] = o.slice;
   j["ours_success"] = ours_success;
   j["ompl_success"] = ompl_success;

@@ -233,6 +233,10 @@ Problem loadProblem(const std::string& query_path) {
   p.risk.vehicle_radius_m = q["vehicle_radius_m"].as<float>();
   p.risk.risk_gain = q["risk_gain"].as<float>();
   p.risk.influence_m = q["risk_influence_m"].as<float>();
+  // The planner's camera term (PLAN-24); a query without it is the paper's cost.
+  if (q["camera_weight"]) p.risk.camera_weight = q["camera_weight"].as<float>();
+  if (q["camera_axis_deg"]) p.risk.camera_axis_rad = q["camera_axis_deg"].as<float>() * (kPi / 180.0f);
+  if (q["camera_range_m"]) p.risk.camera_range_m = q["camera_range_m"].as<float>();
 
   const std::string map_path = (dir / q["map"].as<std::string>()).string();
   YAML::Node m;
@@ -298,7 +302,9 @@ void writeProblem(const Problem& p, const std::string& dir, const std::string& s
   std::ofstream q(dir + "/" + stem + ".query.yaml");
   q << "map: " << stem << ".yaml\nstart: [" << p.start_ne.x() << ", " << p.start_ne.y() << "]\ngoal: ["
     << p.goal_ne.x() << ", " << p.goal_ne.y() << "]\nvehicle_radius_m: " << p.risk.vehicle_radius_m
-    << "\nrisk_gain: " << p.risk.risk_gain << "\nrisk_influence_m: " << p.risk.influence_m << "\n";
+    << "\nrisk_gain: " << p.risk.risk_gain << "\nrisk_influence_m: " << p.risk.influence_m
+    << "\ncamera_weight: " << p.risk.camera_weight << "\ncamera_axis_deg: " << p.risk.camera_axis_rad * (180.0f / kPi)
+    << "\ncamera_range_m: " << p.risk.camera_range_m << "\n";
   if (!y || !q) throw std::runtime_error(dir + ": cannot write snapshot");
 }
 

@@ -184,8 +184,7 @@ int main(int argc, char** argv) {
     if (r.configured() && !track.empty()) {
       const Vec2f end(track.back().north_m, track.back().east_m);
       const Vec2f start(track.front().north_m, track.front().east_m);
-      sim::writeMapSnapshot(r.grid(), opt.out_dir, "snapshot_final", end, start, cfg.vehicle_radius_m,
-                            sim::kSnapshotRiskGain, sim::kSnapshotRiskInfluence_m);
+      sim::writeMapSnapshot(r.grid(), opt.out_dir, "snapshot_final", end, start, r.plannerRiskParams());
     }
 
     nlohmann::json j;

@@ -264,4 +264,6 @@ bool Replayer::riskLayer(sim::FloatLayer& out) const {
   return replay::riskLayer(impl_->explorer, out);
 }
 
+const RiskParams& Replayer::plannerRiskParams() const { return impl_->explorer.riskMap().params(); }
+
 }  // namespace uvp::replay

@@ -89,6 +89,8 @@ class Replayer {
   std::vector<sim::ViewpointMark> discardedViewpoints() const;
   std::vector<Vec2f> plannedPath() const;
   bool riskLayer(sim::FloatLayer& out) const;
+  // The replayed planner's cost parameters (radius, gain, influence, camera term).
+  const RiskParams& plannerRiskParams() const;
   // The navigation samples of the log (decoded NavState frames, reported pose), in order.
   const std::vector<NavState>& navTrack() const { return nav_track_; }
   std::uint32_t cameraFrames() const;

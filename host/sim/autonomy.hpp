@@ -15,6 +15,7 @@
 #include "firmware/core/common/geometry.hpp"
 #include "firmware/core/common/grid.hpp"
 #include "firmware/core/common/sensors.hpp"
+#include "firmware/core/plan/risk_map.hpp"
 
 namespace uvp::sim {
 
@@ -97,6 +98,9 @@ class Autonomy {
   virtual std::vector<ViewpointMark> discardedViewpoints() const { return {}; }
   virtual std::vector<Vec2f> plannedPath() const { return {}; }
   virtual bool riskLayer(FloatLayer& /*out*/) const { return false; }
+  // The path planner's cost parameters, for the planning query of the map snapshot; false when
+  // the autonomy does not expose them (the query then carries kSnapshotRisk*).
+  virtual bool plannerRiskParams(RiskParams& /*out*/) const { return false; }
   // Planning-cycle compute times measured by the autonomy itself [us]. When empty the runner
   // reports the wall time of each step() call instead.
   virtual std::vector<std::uint32_t> cycleTimesUs() const { return {}; }

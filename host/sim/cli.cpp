@@ -177,9 +177,14 @@ void writeRunOutputs(const World& world, const Autonomy& autonomy, const RunResu
     // Planning query: from where the mission ended back to where it started (the return leg).
     const auto& end = run.trajectory.back().nav_ne;
     const auto& start = run.trajectory.front().nav_ne;
+    RiskParams planner_cost;
+    if (!autonomy.plannerRiskParams(planner_cost)) {
+      planner_cost.vehicle_radius_m = static_cast<float>(world.vehicle.radius_m);
+      planner_cost.risk_gain = kSnapshotRiskGain;
+      planner_cost.influence_m = kSnapshotRiskInfluence_m;
+    }
     writeMapSnapshot(*d.grid, dir, "snapshot_final", Vec2f(static_cast<float>(end.x()), static_cast<float>(end.y())),
-                     Vec2f(static_cast<float>(start.x()), static_cast<float>(start.y())),
-                     static_cast<float>(world.vehicle.radius_m), kSnapshotRiskGain, kSnapshotRiskInfluence_m);
+                     Vec2f(static_cast<float>(start.x()), static_cast<float>(start.y())), planner_cost);
   }
 }
 

@@ -100,8 +100,9 @@ int runCli(int argc, char** argv, const std::vector<AutonomyFactory>& factories)
 }  // namespace uvp::sim
 
 namespace uvp::sim {
-// Risk parameters written into the planning query of the final map snapshot. They should equal
-// the firmware planner's; until it is linked they are the values DESIGN.md's examples suggest.
+// Risk parameters written into the planning query of the final map snapshot when the autonomy
+// does not tell its planner's (Autonomy::plannerRiskParams; the in-process firmware does): the
+// values DESIGN.md's examples suggest, with no camera term.
 inline constexpr float kSnapshotRiskGain = 1.0f;
 inline constexpr float kSnapshotRiskInfluence_m = 3.0f;
 }  // namespace uvp::sim

@@ -580,7 +580,7 @@ void writePgm(const std::string& path, const GridGeometry& g, const std::vector<
 }  // namespace
 
 void writeMapSnapshot(const Grid& grid, const std::string& dir, const std::string& stem, const Vec2f& start_ne,
-                      const Vec2f& goal_ne, float vehicle_radius_m, float risk_gain, float risk_influence_m) {
+                      const Vec2f& goal_ne, const RiskParams& risk) {
   const GridGeometry& g = grid.geometry();
   std::vector<unsigned char> occ(static_cast<std::size_t>(g.cellCount())), lab(occ.size());
   std::size_t k = 0;
@@ -604,8 +604,10 @@ void writeMapSnapshot(const Grid& grid, const std::string& dir, const std::strin
   }
   std::ofstream q(base + ".query.yaml");
   q << "map: " << stem << ".yaml\nstart: [" << start_ne.x() << ", " << start_ne.y() << "]\ngoal: [" << goal_ne.x()
-    << ", " << goal_ne.y() << "]\nvehicle_radius_m: " << vehicle_radius_m << "\nrisk_gain: " << risk_gain
-    << "\nrisk_influence_m: " << risk_influence_m << "\n";
+    << ", " << goal_ne.y() << "]\nvehicle_radius_m: " << risk.vehicle_radius_m << "\nrisk_gain: " << risk.risk_gain
+    << "\nrisk_influence_m: " << risk.influence_m << "\ncamera_weight: " << risk.camera_weight
+    << "\ncamera_axis_deg: " << risk.camera_axis_rad * (180.0f / kPi) << "\ncamera_range_m: " << risk.camera_range_m
+    << "\n";
   if (!q) throw std::runtime_error(base + ".query.yaml: write failed");
 }
 

@@ -181,6 +181,11 @@ std::vector<ViewpointMark> FirmwareAutonomy::discardedViewpoints() const {
 std::vector<Vec2f> FirmwareAutonomy::plannedPath() const {
   return replay::plannedPath(impl_->explorer);
 }
+bool FirmwareAutonomy::plannerRiskParams(RiskParams& out) const {
+  out = impl_->explorer.riskMap().params();
+  return true;
+}
+
 bool FirmwareAutonomy::riskLayer(FloatLayer& out) const {
   return replay::riskLayer(impl_->explorer, out);
 }

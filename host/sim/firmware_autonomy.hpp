@@ -43,6 +43,7 @@ class FirmwareAutonomy final : public Autonomy {
   std::vector<ViewpointMark> discardedViewpoints() const override;
   std::vector<Vec2f> plannedPath() const override;
   bool riskLayer(FloatLayer& out) const override;
+  bool plannerRiskParams(RiskParams& out) const override;
   std::vector<std::uint32_t> cycleTimesUs() const override { return cycle_us_; }
   std::int64_t heapAllocationsAfterInit() const override { return heap_after_init_; }
   bool writeBusLog(const std::string& path) const override;

@@ -32,6 +32,7 @@ const TuningField kFields[] = {
     UVP_REAL("nbv.angle_weight_m", nbv.angle_weight_m),
     UVP_REAL("risk.influence_m", risk.influence_m),
     UVP_REAL("risk.risk_gain", risk.risk_gain),
+    UVP_REAL("risk.camera_weight", risk.camera_weight),
     UVP_REAL("face_run.max_gap_m", face_run.max_gap_m),
     UVP_REAL("face_run.min_face_m", face_run.min_face_m),
     UVP_REAL("camera_approach_leg_m", camera_approach_leg_m),

@@ -100,18 +100,22 @@ SnapshotError writeMapYaml(const Grid& grid, const char* stem, ByteSink& sink) {
 SnapshotError writeQueryYaml(const char* stem, const PlanningQuery& q, ByteSink& sink) {
   if (!stemValid(stem)) return SnapshotError::stem_invalid;
   if (!isFinite(q.start_ne) || !isFinite(q.goal_ne) || !std::isfinite(q.vehicle_radius_m) ||
-      !std::isfinite(q.risk_gain) || !std::isfinite(q.risk_influence_m)) {
+      !std::isfinite(q.risk_gain) || !std::isfinite(q.risk_influence_m) ||
+      !std::isfinite(q.camera_weight) || !std::isfinite(q.camera_axis_deg) ||
+      !std::isfinite(q.camera_range_m)) {
     return SnapshotError::query_invalid;
   }
   char text[768];
   const int len = std::snprintf(
       text, sizeof text,
       "map: %s.yaml\nstart: [%.9g, %.9g]\ngoal: [%.9g, %.9g]\nvehicle_radius_m: %.9g\n"
-      "risk_gain: %.9g\nrisk_influence_m: %.9g\n",
+      "risk_gain: %.9g\nrisk_influence_m: %.9g\ncamera_weight: %.9g\ncamera_axis_deg: %.9g\n"
+      "camera_range_m: %.9g\n",
       stem, static_cast<double>(q.start_ne.x()), static_cast<double>(q.start_ne.y()),
       static_cast<double>(q.goal_ne.x()), static_cast<double>(q.goal_ne.y()),
       static_cast<double>(q.vehicle_radius_m), static_cast<double>(q.risk_gain),
-      static_cast<double>(q.risk_influence_m));
+      static_cast<double>(q.risk_influence_m), static_cast<double>(q.camera_weight),
+      static_cast<double>(q.camera_axis_deg), static_cast<double>(q.camera_range_m));
   if (len < 0 || static_cast<std::size_t>(len) >= sizeof text) return SnapshotError::stem_invalid;
   return writeText(sink, text, len) ? SnapshotError::ok : SnapshotError::sink_failed;
 }

@@ -84,6 +84,10 @@ struct PlanningQuery {
   float vehicle_radius_m = 0.8f;
   float risk_gain = 1.0f;
   float risk_influence_m = 2.0f;
+  // The planner's camera term (PLAN-24); weight 0 is the paper's cost.
+  float camera_weight = 0.0f;
+  float camera_axis_deg = 90.0f;  // from the heading, + = right (starboard)
+  float camera_range_m = 5.0f;
 };
 // <stem>.query.yaml
 SnapshotError writeQueryYaml(const char* stem, const PlanningQuery& query, ByteSink& sink);

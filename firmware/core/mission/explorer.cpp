@@ -29,7 +29,8 @@ const char* describe(ExplorerError e) {
     case ExplorerError::bad_tuning:
       return "tuning: the fresh-return guard needs a finite range, finite clearance, lookahead and "
              "unmapped distance >= 0, and age and hold limit > 0; the run pivot turn and the "
-             "range arrival reach must be finite and >= 0";
+             "range arrival reach must be finite and >= 0; the risk map needs 0 <= gain <= 1000, "
+             "influence > 0 and 0 <= camera weight <= 100";
     case ExplorerError::not_configured: return "mission not configured";
   }
   return "invalid error code";
@@ -104,6 +105,8 @@ ExplorerError Explorer::configure(const MissionSpec& spec, GridConfigError& grid
   if (validate(view) != ViewParamsError::ok) return ExplorerError::bad_camera;
   RiskParams risk = tuning_.risk;
   risk.vehicle_radius_m = spec.vehicle.radius_m + tuning_.safety_margin_m;
+  risk.camera_axis_rad = cameraAxisBearingRad(spec.camera.side);  // PLAN-24: the vehicle's camera
+  risk.camera_range_m = spec.camera.max_range_m;
   LosParams los = tuning_.los;
   los.max_speed_mps = std::min(los.max_speed_mps, spec.vehicle.max_speed_mps);
   los.min_speed_mps = std::min(los.min_speed_mps, los.max_speed_mps);
@@ -127,7 +130,9 @@ ExplorerError Explorer::configure(const MissionSpec& spec, GridConfigError& grid
   fresh_filter_.resetCounters();
   if (generator_.configure(view) != ViewParamsError::ok) return ExplorerError::bad_camera;
   if (nbv_.configure(tuning_.nbv) != NbvParamsError::ok) return ExplorerError::bad_vehicle;
-  if (risk_.setParams(risk) != RiskMapError::ok) return ExplorerError::bad_vehicle;
+  // The radius was checked with the vehicle: a refusal here is the tuning's (gain, influence,
+  // camera weight).
+  if (risk_.setParams(risk) != RiskMapError::ok) return ExplorerError::bad_tuning;
   if (planner_.setParams(tuning_.rrt) != RrtStatus::ok) return ExplorerError::bad_vehicle;
   if (los_.setParams(los) != LosError::ok) return ExplorerError::bad_vehicle;
   tuning_.sector = sector;
@@ -809,7 +814,7 @@ bool Explorer::flyPivotTransit(const Vec2f& start_ne) {
 void Explorer::appendToPath(Path& path, const Vec2f& p_ne) const {
   auto& pts = path.points_ne;
   if (pts.empty() || pts.size() >= pts.capacity() || (pts.back() - p_ne).norm() < 1e-3f) return;
-  path.cost += risk_.segmentCost(pts.back(), p_ne);
+  path.cost += risk_.edgeCost(pts.back(), p_ne);
   (void)pts.push_back(p_ne);  // room checked above
 }
 

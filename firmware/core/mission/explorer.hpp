@@ -109,6 +109,7 @@ class MissionCore {
 inline RiskParams missionRiskParams() {
   RiskParams r;
   r.influence_m = 1.5f;
+  r.camera_weight = 1.0f;  // PLAN-24, MIS-24: a metre flown with the camera across structure costs 2
   return r;
 }
 
@@ -118,7 +119,7 @@ struct ExplorerTuning {
   MapperParams mapper{};    // sonar, depth and camera fields are overwritten from the MissionSpec
   ViewParams view{};        // camera side, vehicle radius overwritten from the MissionSpec
   NbvParams nbv{};
-  RiskParams risk = missionRiskParams();  // vehicle radius overwritten from the MissionSpec
+  RiskParams risk = missionRiskParams();  // vehicle radius, camera axis and range overwritten from the MissionSpec
   RrtParams rrt{};
   LosParams los{};          // speed limit overwritten from the MissionSpec
   SectorParams sector{};    // range and sector width overwritten from the MissionSpec

@@ -27,12 +27,12 @@ JoinResult joinPathFrom(const RiskMap& map, const Vec2f& from_ne, const Path& pa
   float tail = 0.0f;
   const std::size_t capacity = path.points_ne.capacity();
   for (std::size_t j = n; j-- > 0;) {  // bound: n
-    if (j + 1 < n) tail += map.segmentCost(path.points_ne[j], path.points_ne[j + 1]);
+    if (j + 1 < n) tail += map.edgeCost(path.points_ne[j], path.points_ne[j + 1]);
     // The joined path holds from + points j..n-1.
     if (n - j + 1 > capacity) continue;
     // cost >= length: a join that cannot win is not integrated.
     if (!((path.points_ne[j] - from_ne).norm() + tail < best_total)) continue;
-    const float total = map.segmentCost(from_ne, path.points_ne[j]) + tail;
+    const float total = map.edgeCost(from_ne, path.points_ne[j]) + tail;
     if (!(total < best_total)) continue;
     if (!map.motionValid(from_ne, path.points_ne[j])) continue;
     best_total = total;

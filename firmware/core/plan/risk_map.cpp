@@ -124,7 +124,8 @@ const char* describe(RiskMapError e) {
     case RiskMapError::ok: return "ok";
     case RiskMapError::grid_not_configured: return "the grid has no geometry (configure it first)";
     case RiskMapError::bad_params:
-      return "risk parameters must be finite with 0 <= gain <= 1000, influence > 0, radius >= 0";
+      return "risk parameters must be finite with 0 <= gain <= 1000, influence > 0, radius >= 0, "
+             "0 <= camera weight <= 100, |camera axis| <= pi, camera range > 0";
   }
   return "invalid error code";
 }
@@ -134,6 +135,12 @@ RiskMapError RiskMap::setParams(const RiskParams& p) {
       !std::isfinite(p.vehicle_radius_m) || p.risk_gain < 0.0f ||
       p.risk_gain > RiskParams::kMaxRiskGain || p.influence_m <= 0.0f ||
       p.vehicle_radius_m < 0.0f) {
+    return RiskMapError::bad_params;
+  }
+  if (!std::isfinite(p.camera_weight) || !std::isfinite(p.camera_axis_rad) ||
+      !std::isfinite(p.camera_range_m) || p.camera_weight < 0.0f ||
+      p.camera_weight > RiskParams::kMaxCameraWeight || std::fabs(p.camera_axis_rad) > kPi ||
+      p.camera_range_m <= 0.0f) {
     return RiskMapError::bad_params;
   }
   params_ = p;
@@ -559,6 +566,40 @@ float RiskMap::segmentCost(const Vec2f& a_ne, const Vec2f& b_ne) const {
   // a whole integral, OMPL's motion cost in uvp-plancheck among them, skips them.
   (void)advanceSamples<false>(s, kMaxCostSamples);
   return segmentValue(s);
+}
+
+float RiskMap::cameraExposureCost(const Vec2f& a_ne, const Vec2f& b_ne) const {
+  if (!(params_.camera_weight > 0.0f)) return 0.0f;
+  const Vec2f ab = b_ne - a_ne;
+  const float len = ab.norm();
+  if (!(len > 1.0e-4f)) return 0.0f;  // also NaN: no track, no direction, nothing exposed
+  if (!std::isfinite(len)) return std::numeric_limits<float>::infinity();
+  const float res = geometry_.resolution_m;
+  const float axis_rad = headingOf(ab) + params_.camera_axis_rad;
+  const Vec2f axis_ne(std::cos(axis_rad), std::sin(axis_rad));
+  const float step_m = 0.5f * res;
+  // Bounds: at most kMaxCostSamples sub-segments, each marched over range / step points.
+  const std::int32_t n = std::min<std::int32_t>(static_cast<std::int32_t>(std::ceil(len / res)),
+                                                kMaxCostSamples);
+  const std::int32_t steps = static_cast<std::int32_t>(params_.camera_range_m / step_m);
+  std::int32_t exposed = 0;
+  for (std::int32_t k = 0; k < n; ++k) {
+    const Vec2f p = a_ne + ab * ((static_cast<float>(k) + 0.5f) / static_cast<float>(n));
+    // clearanceM is within one cell of the true distance: beyond range + one cell nothing the
+    // axis could meet lies within range, and no obstacle lies nearer than clearance - one cell.
+    const float clear_m = clearanceM(p);
+    if (clear_m > params_.camera_range_m + res) continue;
+    const std::int32_t first = std::max<std::int32_t>(1, static_cast<std::int32_t>((clear_m - res) / step_m));
+    for (std::int32_t j = first; j <= steps; ++j) {
+      const CellCoord c = geometry_.cellOf(p + axis_ne * (step_m * static_cast<float>(j)));
+      if (!geometry_.inBounds(c)) break;
+      if (obstacleAt(c)) {
+        ++exposed;
+        break;
+      }
+    }
+  }
+  return params_.camera_weight * len * (static_cast<float>(exposed) / static_cast<float>(n));
 }
 
 void RiskMap::beginSegment(SegmentIntegral& s, const Vec2f& a_ne, const Vec2f& b_ne,

@@ -32,6 +32,15 @@ struct RiskParams {
   float risk_gain = 10.0f;        // k in (1 + k * risk); dimensionless, in [0, kMaxRiskGain]
   float influence_m = 3.0f;       // hull-to-obstacle gap beyond which risk is exactly 0, > 0
   float vehicle_radius_m = 0.8f;  // bounding circle of the vehicle, >= 0
+  // Camera exposure (PLAN-24): flying a -> b costs camera_weight times the length over which the
+  // camera axis (fixed in the body frame, perpendicular to the track) meets an obstacle within
+  // camera_range_m. A frame taken there on a track that is not along the face is oblique, so
+  // paths that sweep the camera across structure cost more. 0 gives the paper's cost exactly.
+  // The term depends on the direction of flight: it makes the edge cost directed.
+  static constexpr float kMaxCameraWeight = 100.0f;
+  float camera_weight = 0.0f;           // dimensionless, in [0, kMaxCameraWeight]
+  float camera_axis_rad = 1.5707963f;   // camera axis bearing from the heading (+ = right), |.| <= pi
+  float camera_range_m = 5.0f;          // camera's maximum range, > 0
 };
 
 enum class RiskMapError : std::uint8_t {
@@ -121,6 +130,18 @@ class RiskMap {
   // at most half a cell (at most kMaxCostSamples). >= length. Symmetric in a and b (up to float
   // rounding). +infinity for non-finite input. O(length / resolution).
   float segmentCost(const Vec2f& a_ne, const Vec2f& b_ne) const;
+  // Camera exposure of flying a -> b (PLAN-24): camera_weight x the length of the sub-segments
+  // (at most one cell each) from whose midpoint the camera axis meets an obstacle within
+  // camera_range_m (marched in half cells). >= 0; exactly 0 with camera_weight 0; directed.
+  // O(length / resolution x range / resolution), and O(length / resolution) where the clearance
+  // alone shows no obstacle within range.
+  float cameraExposureCost(const Vec2f& a_ne, const Vec2f& b_ne) const;
+  // The planner's edge cost of flying a -> b: segmentCost(a, b) + cameraExposureCost(a, b);
+  // == segmentCost bit for bit with camera_weight 0.
+  float edgeCost(const Vec2f& a_ne, const Vec2f& b_ne) const {
+    return segmentCost(a_ne, b_ne) + cameraExposureCost(a_ne, b_ne);
+  }
+  bool cameraAware() const { return params_.camera_weight > 0.0f; }
 
   // Piecewise evaluation of segmentCost (for the planner: an integral can be abandoned as soon
   // as its lower bound shows it cannot win). clearance_a_m / clearance_b_m must be clearanceM(a)

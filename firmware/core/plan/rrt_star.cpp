@@ -480,12 +480,18 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
     map.segmentSamplings4(&nb_len_[f], &nb_sampling_[f]);
   }
   std::uint64_t risk_free = 0;
+  // With the camera term (PLAN-24) an edge's cost is its risk integral plus a directed term that
+  // is never negative: every bound of the integral stays a bound of the edge cost, and the term
+  // is added once the integral is exact (nb_cam_done_).
+  const bool camera_aware = map.cameraAware();
   for (std::size_t i = 0; i < m; ++i) {
     const float len = nb_len_[i];
     // Risk-free: the cost is the length, == segmentCost bit for bit (all risk samples are 0).
     const bool exact = map.segmentRiskFree(nb_clear_[i], clear_new, len);
     nb_exact_[i] = exact;
-    nb_inc_[i] = len;  // read only once nb_exact_
+    nb_risk_[i] = len;  // read only once nb_exact_
+    nb_inc_[i] = len;
+    nb_cam_done_[i] = !camera_aware;
     nb_level_[i] = exact ? 3 : 1;
     nb_bound_[i] = exact ? len : nb_bound_[i];
     risk_free += exact ? 1u : 0u;
@@ -569,7 +575,8 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
       if (nb_bound_[i] > until) return;
     }
     nb_exact_[i] = true;
-    nb_inc_[i] = map.segmentValue(seg);
+    nb_risk_[i] = map.segmentValue(seg);
+    nb_inc_[i] = nb_risk_[i];
     ++stats_.cost_evaluations;
     nb_bound_[i] = nb_inc_[i];
   };
@@ -580,17 +587,21 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
     for (std::size_t i = 0; i < m; ++i) {
       const std::size_t node = static_cast<std::size_t>(nb_idx_[i]);
       if (!nb_exact_[i]) {
-        nb_inc_[i] = cost(map, pos_[node], x_new);
+        ++stats_.cost_evaluations;
+        nb_risk_[i] = map.segmentCost(pos_[node], x_new);
         nb_exact_[i] = true;
         nb_level_[i] = 3;
-        nb_bound_[i] = nb_inc_[i];
       }
+      nb_inc_[i] = nb_risk_[i] + map.cameraExposureCost(pos_[node], x_new);
+      nb_cam_done_[i] = true;
+      nb_bound_[i] = nb_inc_[i];
       heapPush(i, cost_[node] + nb_bound_[i]);
     }
   }
   Index parent = kNone;
   float parent_inc = 0.0f;
-  const std::size_t max_pops = m * static_cast<std::size_t>(RiskMap::kMaxCostSamples / kIntegralChunk + 4);
+  // Per neighbour: its refinements (one chunk at least each), the camera term, the pop.
+  const std::size_t max_pops = m * static_cast<std::size_t>(RiskMap::kMaxCostSamples / kIntegralChunk + 5);
   // The top is refined in place up to the least key below it, then sifted down from the root:
   // its new key is just above that one, so it sinks a level or two, where a pop and a push
   // would sift the heap's last entry down the whole height first.
@@ -612,6 +623,13 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
       heapSiftDown(0, HeapEntry{cost_[node] + nb_bound_[i], static_cast<std::uint16_t>(i)});
       continue;
     }
+    if (!nb_cam_done_[i]) {  // the risk is exact: add the camera term and let the key sink
+      nb_cam_done_[i] = true;
+      nb_inc_[i] = nb_risk_[i] + map.cameraExposureCost(pos_[node], x_new);
+      nb_bound_[i] = nb_inc_[i];
+      heapSiftDown(0, HeapEntry{cost_[node] + nb_bound_[i], static_cast<std::uint16_t>(i)});
+      continue;
+    }
     (void)heapPop();
     if (nb_valid_[i] == 0) nb_valid_[i] = valid(map, pos_[node], x_new) ? 1 : -1;
     if (nb_valid_[i] == 1) {
@@ -630,58 +648,90 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
   ++slice.nodes_added;
   const float c_new = cost_[static_cast<std::size_t>(added)];
 
-  // Rewire: a neighbour whose cost-to-come gets strictly lower through the new node. The edge
-  // cost is the neighbour -> new integral (symmetric objective, as OMPL assumes too). Bounds are
-  // tightened only while they leave the improvement possible.
-  // First, with no branch per neighbour, the few still open on their current bound (about one
-  // in seven): the others' tests would mispredict often. A rewire only lowers costs, so a
-  // neighbour closed here cannot open later in the loop; the open ones are tested again with
-  // the costs of the moment, in the same order.
-  std::size_t open_count = 0;
-  std::uint64_t closed_on_bound = 0;
-  for (std::size_t i = 0; i < m; ++i) {
-    const std::size_t node = static_cast<std::size_t>(nb_idx_[i]);
-    // 0 / 1 integers combined by & and |: GCC turns && and ?: on them into branches.
-    const std::uint32_t other = nb_idx_[i] != parent ? 1u : 0u;
-    const std::uint32_t open_bound = nb_bound_[i] < cost_[node] - c_new ? 1u : 0u;  // prune test, negated
-    const std::uint32_t open_exact = c_new + nb_inc_[i] < cost_[node] ? 1u : 0u;    // improvement test
-    const std::uint32_t exact = nb_exact_[i] ? 1u : 0u;
-    const std::uint32_t open = other & ((exact & open_exact) | ((exact ^ 1u) & open_bound));
-    rewire_open_[open_count] = static_cast<std::uint16_t>(i);
-    open_count += open;
-    closed_on_bound += other & (exact ^ 1u) & (open_bound ^ 1u);
-  }
-  stats_.cost_pruned += closed_on_bound;
-  for (std::size_t o = 0; o < open_count; ++o) {
-    const std::size_t i = rewire_open_[o];
-    const Index nb = nb_idx_[i];
-    const std::size_t node = static_cast<std::size_t>(nb);
-    bool pruned = false;
-    // Prune as soon as c_new + bound >= cost(node).
-    const float until = cost_[node] - c_new;
-    for (int pass = 0; pass < 4 && !nb_exact_[i]; ++pass) {
-      if (nb_bound_[i] >= until) {
-        pruned = true;
-        break;
+  // Rewire: a neighbour whose cost-to-come gets strictly lower through the new node. The risk
+  // integral is symmetric (as OMPL's objective), so the neighbour -> new integral is reused.
+  // Bounds are tightened only while they leave the improvement possible.
+  if (camera_aware) {
+    // The edge new -> neighbour: the same risk integral, its own camera term (the one of
+    // neighbour -> new looks to the other side). The risk bound prunes before the term is needed.
+    for (std::size_t i = 0; i < m; ++i) {
+      const Index nb = nb_idx_[i];
+      if (nb == parent) continue;
+      const std::size_t node = static_cast<std::size_t>(nb);
+      const float until = cost_[node] - c_new;
+      for (int pass = 0; pass < 4 && !nb_exact_[i] && nb_bound_[i] < until; ++pass) {
+        const std::uint64_t before = stats_.cost_samples;
+        refine(i, until);
+        stats_.rewire_cost_samples += stats_.cost_samples - before;
+        if (nb_exact_[i]) ++stats_.rewire_cost_evaluations;
       }
-      const std::uint64_t before = stats_.cost_samples;
-      refine(i, until);
-      stats_.rewire_cost_samples += stats_.cost_samples - before;
-      if (nb_exact_[i]) ++stats_.rewire_cost_evaluations;
+      if (!nb_exact_[i] || !(nb_risk_[i] < until)) {
+        ++stats_.cost_pruned;
+        continue;
+      }
+      const float inc = nb_risk_[i] + map.cameraExposureCost(x_new, pos_[node]);
+      if (c_new + inc >= cost_[node]) continue;
+      if (nb_valid_[i] == 0) nb_valid_[i] = valid(map, x_new, pos_[node]) ? 1 : -1;
+      if (nb_valid_[i] != 1) continue;
+      unlinkChild(nb);
+      inc_[node] = inc;
+      cost_[node] = c_new + inc;
+      linkChild(added, nb);
+      propagateCosts(nb);
+      ++stats_.rewires;
     }
-    if (pruned) {
-      ++stats_.cost_pruned;
-      continue;
+  } else {
+    // The edge new -> neighbour costs what neighbour -> new does (nb_inc_ once exact).
+    // First, with no branch per neighbour, the few still open on their current bound (about one
+    // in seven): the others' tests would mispredict often. A rewire only lowers costs, so a
+    // neighbour closed here cannot open later in the loop; the open ones are tested again with
+    // the costs of the moment, in the same order.
+    std::size_t open_count = 0;
+    std::uint64_t closed_on_bound = 0;
+    for (std::size_t i = 0; i < m; ++i) {
+      const std::size_t node = static_cast<std::size_t>(nb_idx_[i]);
+      // 0 / 1 integers combined by & and |: GCC turns && and ?: on them into branches.
+      const std::uint32_t other = nb_idx_[i] != parent ? 1u : 0u;
+      const std::uint32_t open_bound = nb_bound_[i] < cost_[node] - c_new ? 1u : 0u;  // prune test, negated
+      const std::uint32_t open_exact = c_new + nb_inc_[i] < cost_[node] ? 1u : 0u;    // improvement test
+      const std::uint32_t exact = nb_exact_[i] ? 1u : 0u;
+      const std::uint32_t open = other & ((exact & open_exact) | ((exact ^ 1u) & open_bound));
+      rewire_open_[open_count] = static_cast<std::uint16_t>(i);
+      open_count += open;
+      closed_on_bound += other & (exact ^ 1u) & (open_bound ^ 1u);
     }
-    if (c_new + nb_inc_[i] >= cost_[node]) continue;
-    if (nb_valid_[i] == 0) nb_valid_[i] = valid(map, x_new, pos_[node]) ? 1 : -1;
-    if (nb_valid_[i] != 1) continue;
-    unlinkChild(nb);
-    inc_[node] = nb_inc_[i];
-    cost_[node] = c_new + nb_inc_[i];
-    linkChild(added, nb);
-    propagateCosts(nb);
-    ++stats_.rewires;
+    stats_.cost_pruned += closed_on_bound;
+    for (std::size_t o = 0; o < open_count; ++o) {
+      const std::size_t i = rewire_open_[o];
+      const Index nb = nb_idx_[i];
+      const std::size_t node = static_cast<std::size_t>(nb);
+      bool pruned = false;
+      // Prune as soon as c_new + bound >= cost(node).
+      const float until = cost_[node] - c_new;
+      for (int pass = 0; pass < 4 && !nb_exact_[i]; ++pass) {
+        if (nb_bound_[i] >= until) {
+          pruned = true;
+          break;
+        }
+        const std::uint64_t before = stats_.cost_samples;
+        refine(i, until);
+        stats_.rewire_cost_samples += stats_.cost_samples - before;
+        if (nb_exact_[i]) ++stats_.rewire_cost_evaluations;
+      }
+      if (pruned) {
+        ++stats_.cost_pruned;
+        continue;
+      }
+      if (c_new + nb_inc_[i] >= cost_[node]) continue;
+      if (nb_valid_[i] == 0) nb_valid_[i] = valid(map, x_new, pos_[node]) ? 1 : -1;
+      if (nb_valid_[i] != 1) continue;
+      unlinkChild(nb);
+      inc_[node] = nb_inc_[i];
+      cost_[node] = c_new + nb_inc_[i];
+      linkChild(added, nb);
+      propagateCosts(nb);
+      ++stats_.rewires;
+    }
   }
 
   if (goal_node_ == kNone && (x_new - goal_).norm() <= params_.goal_tolerance_m) {
@@ -708,7 +758,9 @@ bool RrtStar::costBelow(const RiskMap& map, std::size_t a, std::size_t b, float 
     if (!seg.done() && !(map.segmentPartialLowerBound(seg) < limit)) return false;
   }
   ++stats_.cost_evaluations;
-  cost_out = map.segmentValue(seg);  // == segmentCost(pos a, pos b), bit for bit
+  // == segmentCost(pos a, pos b), bit for bit; then the camera term of a -> b (0 without it).
+  cost_out = map.segmentValue(seg);
+  if (map.cameraAware()) cost_out += map.cameraExposureCost(pos_[a], pos_[b]);
   return cost_out < limit;
 }
 
@@ -925,7 +977,7 @@ bool RrtStar::invariantsHold(const RiskMap& map) const {
     if (!listed) return false;
     const float expect = cost_[static_cast<std::size_t>(p)] + inc_[i];
     if (std::fabs(expect - cost_[i]) > 1.0e-4f * (1.0f + std::fabs(expect))) return false;
-    const float seg = map.segmentCost(pos_[static_cast<std::size_t>(p)], pos_[i]);
+    const float seg = map.edgeCost(pos_[static_cast<std::size_t>(p)], pos_[i]);
     if (std::fabs(seg - inc_[i]) > 1.0e-3f * (1.0f + seg)) return false;
     if (!map.motionValid(pos_[static_cast<std::size_t>(p)], pos_[i])) return false;
   }
@@ -955,7 +1007,7 @@ bool RrtStar::nearestKExact(const Vec2f& q, std::size_t k) {
 
 bool RrtStar::costBelowExact(const RiskMap& map, std::size_t a, std::size_t b, float limit) {
   if (a >= node_count_ || b >= node_count_) return false;
-  const float exact = map.segmentCost(pos_[a], pos_[b]);
+  const float exact = map.edgeCost(pos_[a], pos_[b]);
   float cost = 0.0f;
   const bool below = costBelow(map, a, b, limit, cost);
   if (below != (exact < limit)) return false;

@@ -148,7 +148,8 @@ class RrtStar {
   const Vec2f& goalPoint() const { return goal_; }
 
   // Test support: parents form a tree rooted at node 0, child lists match parents, every cost
-  // equals parent cost + edge cost (relative 1e-4) and every edge passes map.motionValid.
+  // equals parent cost + edge cost (relative 1e-4; map.edgeCost from parent to child) and every
+  // edge passes map.motionValid.
   // O(nodes * depth); not for the control loop.
   bool invariantsHold(const RiskMap& map) const;
   // Test support: runs the k-NN search for q on the current tree and checks it against a scan
@@ -156,8 +157,9 @@ class RrtStar {
   // left out closer than one taken. Uses the neighbour scratch: not during iterate(). O(nodes).
   bool nearestKExact(const Vec2f& q, std::size_t k);
   // Test support: the shortcut's bounded cost test (costBelow) for the segment between nodes a
-  // and b against `limit`, checked against the exact segmentCost: true when it answers "below"
-  // exactly when segmentCost < limit, and then with segmentCost's value, bit for bit. False
+  // and b against `limit`, checked against the exact edgeCost (segmentCost, plus the camera term
+  // when the map has one): true when it answers "below" exactly when edgeCost < limit, and then
+  // with edgeCost's value, bit for bit. False
   // for a node index out of range. O(segment length).
   bool costBelowExact(const RiskMap& map, std::size_t a, std::size_t b, float limit);
 
@@ -178,7 +180,7 @@ class RrtStar {
   Index nearest(const Vec2f& q) const;
   float cost(const RiskMap& map, const Vec2f& a, const Vec2f& b) {
     ++stats_.cost_evaluations;
-    return map.segmentCost(a, b);
+    return map.edgeCost(a, b);
   }
   // True, with the exact cost of the segment between nodes a and b (== cost()), when that
   // cost is below `limit`; false, the cost left unknown, when a lower bound reaches `limit`.
@@ -251,8 +253,11 @@ class RrtStar {
   std::array<float, kMaxNeighbours> nb_len_{};  // sqrt(nb_d2_), once per iteration
   std::array<float, kMaxNeighbours> nb_clear_{};   // clear_ of the neighbour, copied in order
   std::array<RiskMap::Sampling, kMaxNeighbours> nb_sampling_{};  // of neighbour -> new
-  std::array<float, kMaxNeighbours> nb_inc_{};     // exact edge cost once nb_exact_
+  std::array<float, kMaxNeighbours> nb_risk_{};    // exact risk integral once nb_exact_
+  std::array<float, kMaxNeighbours> nb_inc_{};     // exact edge cost neighbour -> new once nb_exact_
+                                                   // and nb_cam_done_ (camera term, PLAN-24)
   std::array<bool, kMaxNeighbours> nb_exact_{};
+  std::array<bool, kMaxNeighbours> nb_cam_done_{};
   // 1: end-clearance bound; 2: risk floors; 3: exact integral (in progress until nb_exact_).
   std::array<std::uint8_t, kMaxNeighbours> nb_level_{};
   std::array<SegmentIntegral, kMaxNeighbours> nb_int_{};  // partial integrals neighbour -> new

@@ -118,6 +118,9 @@ TEST_CASE("MAP-13 the map and query YAML follow the shared format", "[map][snaps
   q.vehicle_radius_m = 0.8f;
   q.risk_gain = 4.0f;
   q.risk_influence_m = 2.5f;
+  q.camera_weight = 1.5f;
+  q.camera_axis_deg = -90.0f;
+  q.camera_range_m = 4.0f;
   REQUIRE(writeQueryYaml("mission_042", q, sink) == SnapshotError::ok);
   const std::string qy = text(sink);
   CHECK(qy.find("map: mission_042.yaml\n") != std::string::npos);
@@ -126,6 +129,9 @@ TEST_CASE("MAP-13 the map and query YAML follow the shared format", "[map][snaps
   CHECK(qy.find("vehicle_radius_m: 0.800000012\n") != std::string::npos);  // float, round-trips
   CHECK(qy.find("risk_gain: 4\n") != std::string::npos);
   CHECK(qy.find("risk_influence_m: 2.5\n") != std::string::npos);
+  CHECK(qy.find("camera_weight: 1.5\n") != std::string::npos);
+  CHECK(qy.find("camera_axis_deg: -90\n") != std::string::npos);
+  CHECK(qy.find("camera_range_m: 4\n") != std::string::npos);
 }
 
 TEST_CASE("MAP-13 a full sink, a bad stem or an unconfigured grid is reported",
@@ -149,6 +155,9 @@ TEST_CASE("MAP-13 a full sink, a bad stem or an unconfigured grid is reported",
   CHECK(writeMapYaml(g_grid, long_stem.c_str(), sink) == SnapshotError::stem_invalid);
   PlanningQuery q;
   q.goal_ne.x() = std::nanf("");
+  CHECK(writeQueryYaml("ok", q, sink) == SnapshotError::query_invalid);
+  q = PlanningQuery{};
+  q.camera_weight = std::nanf("");
   CHECK(writeQueryYaml("ok", q, sink) == SnapshotError::query_invalid);
   CHECK(sink.size() == 0);
 }

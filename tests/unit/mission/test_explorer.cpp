@@ -151,9 +151,9 @@ TEST_CASE("MIS-01 a bad mission spec is refused with a reason", "[mission]") {
   spec.vehicle.max_speed_mps = std::nanf("");
   REQUIRE(g_explorer.configure(spec, ge) == ExplorerError::bad_vehicle);
   REQUIRE(std::string(describe(ExplorerError::bad_sonar)).find("sonar") != std::string::npos);
-  // The fresh-return guard's tuning (MIS-20), the run pivot turn (MIS-19) and the range
-  // arrival's reach (MIS-21): each bad field is refused, by name.
-  for (int bad = 0; bad < 10; ++bad) {
+  // The fresh-return guard's tuning (MIS-20), the run pivot turn (MIS-19), the range arrival's
+  // reach (MIS-21) and the risk map's (MIS-24): each bad field is refused, by name.
+  for (int bad = 0; bad < 13; ++bad) {
     ExplorerTuning t;
     CAPTURE(bad);
     if (bad == 0) t.fresh_return_range_m = std::nanf("");
@@ -166,6 +166,9 @@ TEST_CASE("MIS-01 a bad mission spec is refused with a reason", "[mission]") {
     if (bad == 7) t.run_pivot_turn_rad = -0.1f;
     if (bad == 8) t.range_target_off_bow_rad = std::nanf("");
     if (bad == 9) t.range_target_off_bow_rad = -0.1f;
+    if (bad == 10) t.risk.camera_weight = -1.0f;  // PLAN-24, MIS-24
+    if (bad == 11) t.risk.camera_weight = std::nanf("");
+    if (bad == 12) t.risk.influence_m = 0.0f;
     g_explorer.setTuning(t);
     CHECK(g_explorer.configure(wallSpec(), ge) == ExplorerError::bad_tuning);
   }
@@ -173,7 +176,32 @@ TEST_CASE("MIS-01 a bad mission spec is refused with a reason", "[mission]") {
   CHECK(std::string(describe(ExplorerError::bad_tuning)).find("fresh-return") != std::string::npos);
   CHECK(std::string(describe(ExplorerError::bad_tuning)).find("run pivot turn") != std::string::npos);
   CHECK(std::string(describe(ExplorerError::bad_tuning)).find("range arrival reach") != std::string::npos);
+  CHECK(std::string(describe(ExplorerError::bad_tuning)).find("camera weight") != std::string::npos);
   CHECK(g_explorer.configure(wallSpec(), ge) == ExplorerError::ok);
+}
+
+TEST_CASE("MIS-24 the planner's camera term looks where the mission's camera looks", "[mission][MIS-24]") {
+  GridConfigError ge;
+  MissionSpec spec = wallSpec();
+  g_explorer.setTuning(ExplorerTuning{});
+  REQUIRE(ExplorerTuning{}.risk.camera_weight == 1.0f);  // on by default
+  for (const CameraSide side : {CameraSide::right, CameraSide::left}) {
+    spec.camera.side = side;
+    spec.camera.max_range_m = side == CameraSide::right ? 5.0f : 4.0f;
+    REQUIRE(g_explorer.configure(spec, ge) == ExplorerError::ok);
+    const RiskParams& p = g_explorer.riskMap().params();
+    CHECK(p.camera_weight == 1.0f);
+    CHECK(p.camera_axis_rad == cameraAxisBearingRad(side));
+    CHECK(p.camera_range_m == spec.camera.max_range_m);
+  }
+  // Weight 0 is the paper's path cost.
+  ExplorerTuning t;
+  t.risk.camera_weight = 0.0f;
+  g_explorer.setTuning(t);
+  REQUIRE(g_explorer.configure(wallSpec(), ge) == ExplorerError::ok);
+  CHECK_FALSE(g_explorer.riskMap().cameraAware());
+  g_explorer.setTuning(ExplorerTuning{});
+  REQUIRE(g_explorer.configure(wallSpec(), ge) == ExplorerError::ok);
 }
 
 TEST_CASE("MIS-02 MIS-03 block scene: scan, choose a viewpoint, fly to it, bounded outputs, no heap",

@@ -271,17 +271,97 @@ TEST_CASE("PLAN-07 bad parameters and an unconfigured grid are refused", "[plan]
   REQUIRE(std::string(uvp::describe(RiskMapError::bad_params)).find("gain") != std::string::npos);
 }
 
+TEST_CASE("PLAN-24 the camera term is the length flown with the camera on structure, in one direction",
+          "[plan][risk][PLAN-24]") {
+  // 40 m x 40 m box, a wall 1 m thick along east (north 20.0 - 21.0 m) from east 10 m to 30 m.
+  // The camera looks right (+90 deg from the heading) to 5 m.
+  REQUIRE(makeBox(g_grid, Vec2f(0, 0), Vec2f(40, 40), 0.5f));
+  fillRect(g_grid, Vec2f(20.0f, 10.0f), Vec2f(21.0f, 30.0f), CellLabel::occupied);
+  RiskParams p;
+  REQUIRE(p.camera_weight == 0.0f);  // the paper's cost unless asked for
+  REQUIRE(g_risk.setParams(p) == RiskMapError::ok);
+  REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+  const Vec2f west_end(17.0f, 2.0f);  // 3 m south of the wall's face, beyond its ends
+  const Vec2f east_end(17.0f, 38.0f);
+  CHECK_FALSE(g_risk.cameraAware());
+  CHECK(g_risk.cameraExposureCost(east_end, west_end) == 0.0f);
+  CHECK(g_risk.edgeCost(east_end, west_end) == g_risk.segmentCost(east_end, west_end));  // bit for bit
+
+  p.camera_weight = 1.0f;
+  p.camera_axis_rad = uvp::degToRad(90.0f);
+  p.camera_range_m = 5.0f;
+  REQUIRE(g_risk.setParams(p) == RiskMapError::ok);
+  CHECK(g_risk.cameraAware());
+  // Flying west, the camera looks north onto the wall for its 20 m (to within a cell at each end).
+  const float west = g_risk.cameraExposureCost(east_end, west_end);
+  CHECK(west == Approx(20.0f).margin(1.0f));
+  // Flying east, it looks south into open water: nothing.
+  CHECK(g_risk.cameraExposureCost(west_end, east_end) == 0.0f);
+  // The edge cost is the risk integral plus the term, so it is directed.
+  CHECK(g_risk.edgeCost(east_end, west_end) ==
+        Approx(g_risk.segmentCost(east_end, west_end) + west).epsilon(1e-6));
+  CHECK(g_risk.edgeCost(west_end, east_end) == g_risk.segmentCost(west_end, east_end));
+  // A part of the track: only the length beside the wall counts (east 20 -> 26 m: 6 m).
+  CHECK(g_risk.cameraExposureCost(Vec2f(17.0f, 26.0f), Vec2f(17.0f, 20.0f)) == Approx(6.0f).margin(0.5f));
+  // Beyond camera range (6 m from the face) nothing, in either direction.
+  CHECK(g_risk.cameraExposureCost(Vec2f(14.0f, 38.0f), Vec2f(14.0f, 2.0f)) == 0.0f);
+  CHECK(g_risk.cameraExposureCost(Vec2f(14.0f, 2.0f), Vec2f(14.0f, 38.0f)) == 0.0f);
+  // Within range on the other side of the wall (north of it, flying east: camera south).
+  CHECK(g_risk.cameraExposureCost(Vec2f(24.0f, 2.0f), Vec2f(24.0f, 38.0f)) == Approx(20.0f).margin(1.0f));
+  // Flying straight at the wall (north), the camera looks east along it: nothing within range
+  // until the track is beside the wall's west end.
+  CHECK(g_risk.cameraExposureCost(Vec2f(5.0f, 8.0f), Vec2f(15.0f, 8.0f)) == 0.0f);
+  // The weight scales it; a camera on the left side swaps the directions.
+  p.camera_weight = 2.5f;
+  REQUIRE(g_risk.setParams(p) == RiskMapError::ok);
+  CHECK(g_risk.cameraExposureCost(east_end, west_end) == Approx(2.5f * west).epsilon(1e-5));
+  p.camera_weight = 1.0f;
+  p.camera_axis_rad = uvp::degToRad(-90.0f);
+  REQUIRE(g_risk.setParams(p) == RiskMapError::ok);
+  CHECK(g_risk.cameraExposureCost(east_end, west_end) == 0.0f);
+  CHECK(g_risk.cameraExposureCost(west_end, east_end) == Approx(west).margin(1e-4));
+  // Degenerate and non-finite input: a point has no direction (0), infinity costs infinity.
+  CHECK(g_risk.cameraExposureCost(west_end, west_end) == 0.0f);
+  CHECK(g_risk.cameraExposureCost(west_end, Vec2f(std::nanf(""), 3.0f)) == 0.0f);
+  CHECK(std::isinf(g_risk.edgeCost(west_end, Vec2f(std::numeric_limits<float>::infinity(), 3.0f))));
+
+  // Bad camera parameters are refused and leave the map's parameters as they were.
+  for (int bad = 0; bad < 7; ++bad) {
+    RiskParams q = p;
+    switch (bad) {
+      case 0: q.camera_weight = -0.1f; break;
+      case 1: q.camera_weight = std::nanf(""); break;
+      case 2: q.camera_weight = std::nextafter(RiskParams::kMaxCameraWeight, 1000.0f); break;
+      case 3: q.camera_range_m = 0.0f; break;
+      case 4: q.camera_range_m = std::numeric_limits<float>::infinity(); break;
+      case 5: q.camera_axis_rad = 3.2f; break;
+      default: q.camera_axis_rad = std::nanf(""); break;
+    }
+    INFO("bad case " << bad);
+    CHECK(g_risk.setParams(q) == RiskMapError::bad_params);
+    CHECK(g_risk.cameraExposureCost(west_end, east_end) == Approx(west).margin(1e-4));
+  }
+  CHECK(std::string(uvp::describe(RiskMapError::bad_params)).find("camera") != std::string::npos);
+  REQUIRE(g_risk.setParams(RiskParams{}) == RiskMapError::ok);
+}
+
 TEST_CASE("PLAN-08 refresh and queries do not allocate", "[plan][risk][PLAN-08][alloc]") {
   REQUIRE(makeBox(g_grid, Vec2f(0, 0), Vec2f(200, 200), 0.5f));  // full capacity, 400 x 400
   fillRect(g_grid, Vec2f(50, 50), Vec2f(60, 120), CellLabel::occupied);
   fillRect(g_grid, Vec2f(120, 20), Vec2f(122, 180), CellLabel::viewed);
   float sink = 0.0f;
+  static RiskMap camera;
+  RiskParams with_camera;
+  with_camera.camera_weight = 1.0f;
+  REQUIRE(camera.setParams(with_camera) == RiskMapError::ok);
   UVP_REQUIRE_NO_ALLOCATIONS({
     REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+    REQUIRE(camera.refresh(g_grid) == RiskMapError::ok);
     for (int i = 0; i < 1000; ++i) {
       const Vec2f a(static_cast<float>(i % 200), static_cast<float>((i * 7) % 200));
       const Vec2f b(static_cast<float>((i * 3) % 200), static_cast<float>((i * 11) % 200));
       sink += g_risk.segmentCost(a, b) + g_risk.risk(a) + g_risk.clearanceM(b);
+      sink += camera.edgeCost(a, b);  // the camera term's rays too (PLAN-24)
       sink += g_risk.stateValid(a) ? 1.0f : 0.0f;
       sink += g_risk.motionValid(a, b) ? 1.0f : 0.0f;
       uvp::SegmentIntegral s;

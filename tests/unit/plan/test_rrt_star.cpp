@@ -49,7 +49,7 @@ void requireValidPath(const RiskMap& map, const Path& path, const Vec2f& start, 
   float cost = 0.0f;
   for (std::size_t i = 1; i < path.points_ne.size(); ++i) {
     REQUIRE(map.motionValid(path.points_ne[i - 1], path.points_ne[i]));
-    cost += map.segmentCost(path.points_ne[i - 1], path.points_ne[i]);
+    cost += map.edgeCost(path.points_ne[i - 1], path.points_ne[i]);  // in the direction flown
   }
   REQUIRE(path.cost == Approx(cost).epsilon(1e-4));
 }
@@ -264,6 +264,64 @@ TEST_CASE("PLAN-18 bound pruning makes the same choices as evaluating every neig
   }
   REQUIRE(g_rrt.setParams(RrtParams{}) == RrtStatus::ok);
   REQUIRE(g_rrt2.setParams(RrtParams{}) == RrtStatus::ok);
+}
+
+TEST_CASE("PLAN-24 with the camera term: directed edge costs in the tree and the path, the reference's choices",
+          "[plan][rrt][PLAN-24]") {
+  wallWorld();
+  RiskParams p;
+  p.camera_weight = 1.0f;
+  p.camera_axis_rad = uvp::degToRad(90.0f);
+  REQUIRE(g_risk.setParams(p) == RiskMapError::ok);
+  REQUIRE(g_risk.cameraAware());
+  // Not a symmetric cost here: beside the wall (north 0), flying west looks onto it.
+  const Vec2f beside_west(-2.0f, -10.0f), beside_east(-2.0f, 10.0f);
+  REQUIRE(g_risk.edgeCost(beside_east, beside_west) > g_risk.edgeCost(beside_west, beside_east) + 10.0f);
+  RrtParams pruned;
+  RrtParams full;
+  full.bound_pruning = false;
+  for (std::uint32_t seed : {31u, 32u, 33u}) {
+    REQUIRE(g_rrt.setParams(pruned) == RrtStatus::ok);
+    REQUIRE(g_rrt2.setParams(full) == RrtStatus::ok);
+    g_rrt.forgetSolution();
+    g_rrt2.forgetSolution();
+    REQUIRE(g_rrt.start(g_risk, kStart, kGoal, seed) == RrtStatus::ok);
+    REQUIRE(g_rrt2.start(g_risk, kStart, kGoal, seed) == RrtStatus::ok);
+    for (int i = 0; i < 15; ++i) {
+      (void)g_rrt.iterate(g_risk, 100);
+      (void)g_rrt2.iterate(g_risk, 100);
+      // Every node's cost is its parent's plus the edge cost parent -> node (edgeCost).
+      REQUIRE(g_rrt.invariantsHold(g_risk));
+      REQUIRE(g_rrt2.invariantsHold(g_risk));
+    }
+    REQUIRE(g_rrt.hasSolution());
+    // The path's cost is the sum of its edges' costs in the direction flown.
+    requireValidPath(g_risk, g_rrt.bestPath(), kStart, kGoal);
+    requireValidPath(g_risk, g_rrt2.bestPath(), kStart, kGoal);
+    // The bounds of the risk integral stay bounds of the edge cost (the term is never
+    // negative): pruning makes the same choices as evaluating every neighbour exactly.
+    REQUIRE(g_rrt.nodeCount() == g_rrt2.nodeCount());
+    const double ra = static_cast<double>(g_rrt.stats().rewires);
+    const double rb = static_cast<double>(g_rrt2.stats().rewires);
+    REQUIRE(ra == Approx(rb).epsilon(0.02));
+    REQUIRE(g_rrt.bestCost() == Approx(g_rrt2.bestCost()).epsilon(0.01));
+    REQUIRE(g_rrt.stats().parent_fallbacks == 0);
+    CAPTURE(g_rrt.stats().cost_evaluations, g_rrt2.stats().cost_evaluations);
+    REQUIRE(g_rrt.stats().cost_evaluations * 3 < g_rrt2.stats().cost_evaluations);
+  }
+  // The shortcut's bounded test answers as the exact directed cost does (PLAN-22 with the term).
+  const std::size_t n = g_rrt.nodeCount();
+  for (std::size_t a = 1; a < n; a += 97) {
+    const std::size_t b = (a * 31u) % n;
+    const float exact = g_risk.edgeCost(g_rrt.nodePosition(a), g_rrt.nodePosition(b));
+    for (float limit : {exact, std::nextafter(exact, 0.0f), 1.01f * exact, 0.99f * exact}) {
+      INFO("nodes " << a << ", " << b << ", exact " << exact << ", limit " << limit);
+      REQUIRE(g_rrt.costBelowExact(g_risk, a, b, limit));
+    }
+  }
+  REQUIRE(g_rrt.setParams(RrtParams{}) == RrtStatus::ok);
+  REQUIRE(g_rrt2.setParams(RrtParams{}) == RrtStatus::ok);
+  REQUIRE(g_risk.setParams(RiskParams{}) == RiskMapError::ok);
 }
 
 TEST_CASE("PLAN-22 the shortcut's bounded cost test answers as the exact cost does",
