@@ -11,8 +11,10 @@
 //     k = ceil(rewire_factor * 2^(d+1) * e * (1 + 1/d) * ln(n + 1)), d = 2, rewire_factor = 1.1,
 //   where n = nodes in the tree before the new one (k = 36 at n = 1 ... 324 at n = 8191).
 //   Neighbours are not limited to the steering range (as in OMPL).
-//   The parent is the neighbour of least cost-to-come + segment cost whose motion is valid; a
-//   neighbour is re-parented to the new node when that is strictly cheaper and valid. Both steps
+//   The parent is the neighbour of least cost-to-come + edge cost (RiskMap::edgeCost, neighbour
+//   -> new: the risk integral plus the directed camera term when the map has one, PLAN-24)
+//   whose motion is valid; a neighbour is re-parented to the new node when that (new ->
+//   neighbour) is strictly cheaper and valid. Both steps
 //   replace exact integrals by lower bounds tightened only when needed (length, end-clearance
 //   bound, coarse then full risk floors, exact integral by chunks; RiskMap bound helpers): the
 //   same choices as evaluating every neighbour (up to exact float ties), with few integrals

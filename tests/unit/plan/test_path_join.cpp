@@ -44,19 +44,19 @@ Path southPath() {
   }
   for (std::size_t i = 1; i < p.points_ne.size(); ++i) {
     REQUIRE(g_risk.motionValid(p.points_ne[i - 1], p.points_ne[i]));
-    p.cost += g_risk.segmentCost(p.points_ne[i - 1], p.points_ne[i]);
+    p.cost += g_risk.edgeCost(p.points_ne[i - 1], p.points_ne[i]);
   }
   return p;
 }
 
-// Every segment valid, the stored cost the sum of segmentCost, the first point `from`.
+// Every segment valid, the stored cost the sum of edgeCost in the direction flown, the first point `from`.
 void checkJoined(const Path& out, const Vec2f& from) {
   REQUIRE(out.points_ne.size() >= 2);
   CHECK((out.points_ne[0] - from).norm() == 0.0f);
   float sum = 0.0f;
   for (std::size_t i = 1; i < out.points_ne.size(); ++i) {
     CHECK(g_risk.motionValid(out.points_ne[i - 1], out.points_ne[i]));
-    sum += g_risk.segmentCost(out.points_ne[i - 1], out.points_ne[i]);
+    sum += g_risk.edgeCost(out.points_ne[i - 1], out.points_ne[i]);
   }
   CHECK(out.cost == Approx(sum).epsilon(1e-4));
 }
@@ -101,6 +101,27 @@ TEST_CASE("PLAN-19 a vehicle ahead on the route joins the cheapest reachable way
   CHECK(same.cost == out.cost);
 }
 
+TEST_CASE("PLAN-19 PLAN-24 with the camera term the join costs the legs in the direction flown",
+          "[plan][join][PLAN-19][PLAN-24]") {
+  joinWorld();
+  RiskParams p;
+  p.camera_weight = 1.0f;
+  p.camera_axis_rad = uvp::degToRad(90.0f);  // right
+  REQUIRE(g_risk.setParams(p) == RiskMapError::ok);
+  const Path path = southPath();  // its cost: the directed edge costs, start to end
+  // North of the wall's north end: the leg east to the path's last waypoint has the camera
+  // (right, to the south) on the wall's end; the reverse leg looks north into open water.
+  const Vec2f from(22.0f, 8.0f);
+  const float toward = g_risk.edgeCost(from, path.points_ne[2]);
+  const float away = g_risk.edgeCost(path.points_ne[2], from);
+  CHECK(toward > away);
+  Path out;
+  REQUIRE(uvp::joinPathFrom(g_risk, from, path, out) == JoinResult::joined);
+  checkJoined(out, from);  // sum of edgeCost in the direction flown
+  CHECK(out.points_ne.back() == path.points_ne.back());
+  REQUIRE(g_risk.setParams(RiskParams{}) == RiskMapError::ok);
+}
+
 TEST_CASE("PLAN-19 at the start, sealed in, bad input: defined answers, nothing changed",
           "[plan][join][PLAN-19]") {
   joinWorld();
@@ -140,7 +161,7 @@ TEST_CASE("PLAN-19 the joined path stays within the path capacity, without alloc
           Vec2f(10.0f + 10.0f * static_cast<float>(i) / static_cast<float>(rest - 1), 20.0f)));
     }
     for (std::size_t i = 1; i < p.points_ne.size(); ++i) {
-      p.cost += g_risk.segmentCost(p.points_ne[i - 1], p.points_ne[i]);
+      p.cost += g_risk.edgeCost(p.points_ne[i - 1], p.points_ne[i]);
     }
     return p;
   };

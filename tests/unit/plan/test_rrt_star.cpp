@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <initializer_list>
 #include <limits>
 #include <string>
 
@@ -235,12 +236,19 @@ TEST_CASE("PLAN-17 bad requests get defined answers", "[plan][rrt][PLAN-17]") {
   REQUIRE(std::string(uvp::describe(RrtStatus::pool_full)).find("full") != std::string::npos);
 }
 
-TEST_CASE("PLAN-18 bound pruning makes the same choices as evaluating every neighbour", "[plan][rrt][PLAN-18]") {
-  wallWorld();
+namespace {
+// Grows the pruned planner (g_rrt) and the reference mode that evaluates every neighbour exactly
+// (g_rrt2) on g_risk from the same seeds, 15 slices of 100 iterations, and requires the same
+// choices with far fewer exact integrals. Identical decisions except where two parents tie
+// exactly in float (the heap order then picks one), which can happen with collinear risk-free
+// edges: the trees stay equivalent. With `check_costs`, also every slice's tree invariants (each
+// node's cost is its parent's plus map.edgeCost parent -> node) and both best paths.
+void requirePruningMakesReferenceChoices(std::initializer_list<std::uint32_t> seeds, bool check_costs) {
   RrtParams pruned;
   RrtParams full;
   full.bound_pruning = false;
-  for (std::uint32_t seed : {21u, 22u, 23u}) {
+  for (std::uint32_t seed : seeds) {
+    CAPTURE(seed);
     REQUIRE(g_rrt.setParams(pruned) == RrtStatus::ok);
     REQUIRE(g_rrt2.setParams(full) == RrtStatus::ok);
     g_rrt.forgetSolution();
@@ -250,18 +258,31 @@ TEST_CASE("PLAN-18 bound pruning makes the same choices as evaluating every neig
     for (int i = 0; i < 15; ++i) {
       (void)g_rrt.iterate(g_risk, 100);
       (void)g_rrt2.iterate(g_risk, 100);
+      if (check_costs) {
+        REQUIRE(g_rrt.invariantsHold(g_risk));
+        REQUIRE(g_rrt2.invariantsHold(g_risk));
+      }
     }
-    // Identical decisions except where two parents tie exactly in float (the heap order then
-    // picks one), which can happen with collinear risk-free edges: the trees stay equivalent.
+    if (check_costs) {
+      REQUIRE(g_rrt.hasSolution());
+      requireValidPath(g_risk, g_rrt.bestPath(), kStart, kGoal);
+      requireValidPath(g_risk, g_rrt2.bestPath(), kStart, kGoal);
+      REQUIRE(g_rrt.stats().parent_fallbacks == 0);
+    }
     REQUIRE(g_rrt.nodeCount() == g_rrt2.nodeCount());
     const double ra = static_cast<double>(g_rrt.stats().rewires);
     const double rb = static_cast<double>(g_rrt2.stats().rewires);
     REQUIRE(ra == Approx(rb).epsilon(0.02));
     REQUIRE(g_rrt.bestCost() == Approx(g_rrt2.bestCost()).epsilon(0.01));
-    // ... with far fewer exact integrals.
     CAPTURE(g_rrt.stats().cost_evaluations, g_rrt2.stats().cost_evaluations);
     REQUIRE(g_rrt.stats().cost_evaluations * 3 < g_rrt2.stats().cost_evaluations);
   }
+}
+}  // namespace
+
+TEST_CASE("PLAN-18 bound pruning makes the same choices as evaluating every neighbour", "[plan][rrt][PLAN-18]") {
+  wallWorld();
+  requirePruningMakesReferenceChoices({21u, 22u, 23u}, false);
   REQUIRE(g_rrt.setParams(RrtParams{}) == RrtStatus::ok);
   REQUIRE(g_rrt2.setParams(RrtParams{}) == RrtStatus::ok);
 }
@@ -277,38 +298,9 @@ TEST_CASE("PLAN-24 with the camera term: directed edge costs in the tree and the
   // Not a symmetric cost here: beside the wall (north 0), flying west looks onto it.
   const Vec2f beside_west(-2.0f, -10.0f), beside_east(-2.0f, 10.0f);
   REQUIRE(g_risk.edgeCost(beside_east, beside_west) > g_risk.edgeCost(beside_west, beside_east) + 10.0f);
-  RrtParams pruned;
-  RrtParams full;
-  full.bound_pruning = false;
-  for (std::uint32_t seed : {31u, 32u, 33u}) {
-    REQUIRE(g_rrt.setParams(pruned) == RrtStatus::ok);
-    REQUIRE(g_rrt2.setParams(full) == RrtStatus::ok);
-    g_rrt.forgetSolution();
-    g_rrt2.forgetSolution();
-    REQUIRE(g_rrt.start(g_risk, kStart, kGoal, seed) == RrtStatus::ok);
-    REQUIRE(g_rrt2.start(g_risk, kStart, kGoal, seed) == RrtStatus::ok);
-    for (int i = 0; i < 15; ++i) {
-      (void)g_rrt.iterate(g_risk, 100);
-      (void)g_rrt2.iterate(g_risk, 100);
-      // Every node's cost is its parent's plus the edge cost parent -> node (edgeCost).
-      REQUIRE(g_rrt.invariantsHold(g_risk));
-      REQUIRE(g_rrt2.invariantsHold(g_risk));
-    }
-    REQUIRE(g_rrt.hasSolution());
-    // The path's cost is the sum of its edges' costs in the direction flown.
-    requireValidPath(g_risk, g_rrt.bestPath(), kStart, kGoal);
-    requireValidPath(g_risk, g_rrt2.bestPath(), kStart, kGoal);
-    // The bounds of the risk integral stay bounds of the edge cost (the term is never
-    // negative): pruning makes the same choices as evaluating every neighbour exactly.
-    REQUIRE(g_rrt.nodeCount() == g_rrt2.nodeCount());
-    const double ra = static_cast<double>(g_rrt.stats().rewires);
-    const double rb = static_cast<double>(g_rrt2.stats().rewires);
-    REQUIRE(ra == Approx(rb).epsilon(0.02));
-    REQUIRE(g_rrt.bestCost() == Approx(g_rrt2.bestCost()).epsilon(0.01));
-    REQUIRE(g_rrt.stats().parent_fallbacks == 0);
-    CAPTURE(g_rrt.stats().cost_evaluations, g_rrt2.stats().cost_evaluations);
-    REQUIRE(g_rrt.stats().cost_evaluations * 3 < g_rrt2.stats().cost_evaluations);
-  }
+  // The bounds of the risk integral stay bounds of the edge cost (the term is never negative):
+  // pruning makes the reference mode's choices; tree and path costs are the directed ones.
+  requirePruningMakesReferenceChoices({31u, 32u, 33u}, true);
   // The shortcut's bounded test answers as the exact directed cost does (PLAN-22 with the term).
   const std::size_t n = g_rrt.nodeCount();
   for (std::size_t a = 1; a < n; a += 97) {
