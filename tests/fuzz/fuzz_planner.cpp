@@ -10,13 +10,14 @@
 // Invariants after every operation:
 //   - RrtStar::invariantsHold(map) (tree shape, costs, every edge motion-valid);
 //   - a best path (>= 1 point) starts at the start, ends within the goal tolerance, has every segment pass
-//     RiskMap::motionValid, its cost equals the sum of segmentCost (relative 1e-4) and is at
+//     RiskMap::motionValid, its cost equals the sum of edgeCost in the direction flown
+//     (segmentCost plus the camera term, PLAN-24, when fuzzed on; relative 1e-4) and is at
 //     least its length;
 //   - after a map change iterate() says map_changed until revalidate(); a path kept by
 //     revalidate() is valid on the new map;
 //   - start() refuses non-finite or invalid start/goal with the documented status;
 //   - joinPathFrom from the new start to the old best path: a joined path starts there, fits,
-//     has every segment valid and the sum of segmentCost as its cost; "no valid join" only
+//     has every segment valid and the sum of edgeCost as its cost; "no valid join" only
 //     when no waypoint is in valid reach.
 // fuzz-libs: uvp_plan
 #include <chrono>
@@ -88,7 +89,7 @@ void checkPlan(const RrtStar& rrt, const RiskMap& map) {
   float cost = 0.0f;
   for (std::size_t i = 1; i < p.points_ne.size(); ++i) {
     UVP_FUZZ_CHECK(map.motionValid(p.points_ne[i - 1], p.points_ne[i]));
-    cost += map.segmentCost(p.points_ne[i - 1], p.points_ne[i]);
+    cost += map.edgeCost(p.points_ne[i - 1], p.points_ne[i]);  // directed (PLAN-24)
   }
   UVP_FUZZ_CHECK(std::isfinite(p.cost));
   UVP_FUZZ_CHECK(std::fabs(p.cost - cost) <= 1e-4f * cost + 1e-4f);
@@ -97,7 +98,7 @@ void checkPlan(const RrtStar& rrt, const RiskMap& map) {
 }
 
 // A vehicle at `from` joins the valid path `path` (PLAN-19): a defined answer; a joined path
-// starts at `from`, fits, has every segment valid and its cost the sum of segmentCost.
+// starts at `from`, fits, has every segment valid and its cost the sum of edgeCost.
 void checkJoin(const RiskMap& map, const Vec2f& from, const Path& path) {
   Path out;
   const JoinResult r = joinPathFrom(map, from, path, out);
@@ -124,7 +125,7 @@ void checkJoin(const RiskMap& map, const Vec2f& from, const Path& path) {
   float cost = 0.0f;
   for (std::size_t i = 1; i < out.points_ne.size(); ++i) {
     UVP_FUZZ_CHECK(map.motionValid(out.points_ne[i - 1], out.points_ne[i]));
-    cost += map.segmentCost(out.points_ne[i - 1], out.points_ne[i]);
+    cost += map.edgeCost(out.points_ne[i - 1], out.points_ne[i]);
   }
   UVP_FUZZ_CHECK(std::fabs(out.cost - cost) <= 1e-4f * cost + 1e-4f);
   UVP_FUZZ_CHECK(out.points_ne.back() == path.points_ne.back());
@@ -170,11 +171,19 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     rp.influence_m = in.value(0.0f, 6.0f);
     rp.vehicle_radius_m = in.value(0.0f, 2.0f);
   }
+  if ((fill & 0x80u) != 0) {  // the directed camera term (PLAN-24)
+    rp.camera_weight = in.value(0.0f, 5.0f);
+    rp.camera_axis_rad = in.value(-4.0f, 4.0f);
+    rp.camera_range_m = in.value(0.0f, 10.0f);
+  }
   if (g_risk.setParams(rp) != RiskMapError::ok) {
     UVP_FUZZ_CHECK(!(std::isfinite(rp.risk_gain) && std::isfinite(rp.influence_m) &&
                      std::isfinite(rp.vehicle_radius_m) && rp.risk_gain >= 0.0f &&
                      rp.risk_gain <= RiskParams::kMaxRiskGain &&
-                     rp.influence_m > 0.0f && rp.vehicle_radius_m >= 0.0f));
+                     rp.influence_m > 0.0f && rp.vehicle_radius_m >= 0.0f &&
+                     std::isfinite(rp.camera_weight) && rp.camera_weight >= 0.0f &&
+                     rp.camera_weight <= RiskParams::kMaxCameraWeight &&
+                     std::fabs(rp.camera_axis_rad) <= uvp::kPi && rp.camera_range_m > 0.0f));
     UVP_FUZZ_CHECK(g_risk.setParams(RiskParams{}) == RiskMapError::ok);
   }
   UVP_FUZZ_CHECK(g_risk.refresh(g_grid) == RiskMapError::ok);

@@ -579,16 +579,20 @@ float RiskMap::cameraExposureCost(const Vec2f& a_ne, const Vec2f& b_ne) const {
   const Vec2f axis_ne(std::cos(axis_rad), std::sin(axis_rad));
   const float step_m = 0.5f * res;
   // Bounds: at most kMaxCostSamples sub-segments, each marched over range / step points.
-  const std::int32_t n = std::min<std::int32_t>(static_cast<std::int32_t>(std::ceil(len / res)),
-                                                kMaxCostSamples);
-  const std::int32_t steps = static_cast<std::int32_t>(params_.camera_range_m / step_m);
+  // Clamped as a float: a finite but huge length must not overflow the conversion.
+  const std::int32_t n = static_cast<std::int32_t>(
+      std::min(std::ceil(len / res), static_cast<float>(kMaxCostSamples)));
+  // A ray leaves the box within its diagonal: that also keeps the step count an int32_t for any
+  // accepted range.
+  const float reach_m = std::min(params_.camera_range_m, geometry_.sizeM().norm() + res);
+  const std::int32_t steps = static_cast<std::int32_t>(reach_m / step_m);
   std::int32_t exposed = 0;
   for (std::int32_t k = 0; k < n; ++k) {
     const Vec2f p = a_ne + ab * ((static_cast<float>(k) + 0.5f) / static_cast<float>(n));
     // clearanceM is within one cell of the true distance: beyond range + one cell nothing the
     // axis could meet lies within range, and no obstacle lies nearer than clearance - one cell.
     const float clear_m = clearanceM(p);
-    if (clear_m > params_.camera_range_m + res) continue;
+    if (clear_m > reach_m + res) continue;
     const std::int32_t first = std::max<std::int32_t>(1, static_cast<std::int32_t>((clear_m - res) / step_m));
     for (std::int32_t j = first; j <= steps; ++j) {
       const CellCoord c = geometry_.cellOf(p + axis_ne * (step_m * static_cast<float>(j)));
