@@ -183,7 +183,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                      rp.influence_m > 0.0f && rp.vehicle_radius_m >= 0.0f &&
                      std::isfinite(rp.camera_weight) && rp.camera_weight >= 0.0f &&
                      rp.camera_weight <= RiskParams::kMaxCameraWeight &&
-                     std::fabs(rp.camera_axis_rad) <= uvp::kPi && rp.camera_range_m > 0.0f));
+                     std::fabs(rp.camera_axis_rad) <= uvp::kPi && std::isfinite(rp.camera_range_m) &&
+                     rp.camera_range_m > 0.0f));
     UVP_FUZZ_CHECK(g_risk.setParams(RiskParams{}) == RiskMapError::ok);
   }
   UVP_FUZZ_CHECK(g_risk.refresh(g_grid) == RiskMapError::ok);
