@@ -41,6 +41,14 @@ GenerateStatus run(const ViewParams& p = ViewParams{}) {
   return g_gen.generate(g_grid, g_objects, g_set);
 }
 
+// The validity rules every kept viewpoint meets wherever it was placed (on its normal, flipped,
+// turned): it stands on known water, its circle is clear of obstacles, it sees its target.
+void checkStandsClearInSight(const Viewpoint& v, const ViewParams& p) {
+  CHECK(g_grid.label(g_grid.geometry().cellOf(v.position_ne)) == CellLabel::empty);
+  CHECK(circleClearOfObstacles(g_grid, v.position_ne, p.vehicle_radius_m));
+  CHECK(lineOfSightClear(g_grid, v.position_ne, v.target));
+}
+
 // Independent checks of one viewpoint against the rules, by brute force over the grid.
 void checkViewpointIndependently(const Viewpoint& vp, const ViewParams& p) {
   const GridGeometry& geo = g_grid.geometry();
@@ -554,9 +562,7 @@ TEST_CASE("VIEW-V14 a range viewpoint whose normal position is invalid is placed
     const float turn_deg = radToDeg(std::acos(std::max(-1.0f, std::min(1.0f, off.normalized().dot(v.normal_ne)))));
     CHECK((std::fabs(turn_deg - 30.0f) < 0.1f || std::fabs(turn_deg - 60.0f) < 0.1f ||
            std::fabs(turn_deg - 90.0f) < 0.1f));
-    CHECK(g_grid.label(g_grid.geometry().cellOf(v.position_ne)) == CellLabel::empty);
-    CHECK(circleClearOfObstacles(g_grid, v.position_ne, p.vehicle_radius_m));
-    CHECK(lineOfSightClear(g_grid, v.position_ne, v.target));
+    checkStandsClearInSight(v, p);
   }
   CHECK(rescued);
 }
@@ -650,9 +656,7 @@ TEST_CASE("VIEW-V16 the end-game frontier takes occplane cells one empty cell aw
     // Valid as every viewpoint (on its normal or turned, VIEW-23): checked here directly.
     const Vec2f target_c = g_grid.geometry().centreOf(v.target);
     CHECK((v.position_ne - target_c).norm() == Approx(p.range_standoff_m).margin(kTol));
-    CHECK(g_grid.label(g_grid.geometry().cellOf(v.position_ne)) == CellLabel::empty);
-    CHECK(circleClearOfObstacles(g_grid, v.position_ne, p.vehicle_radius_m));
-    CHECK(lineOfSightClear(g_grid, v.position_ne, v.target));
+    checkStandsClearInSight(v, p);
     if (v.target.east == 71 && v.target.north >= 50 && v.target.north <= 51) end_face = true;
   }
   CHECK(end_face);
@@ -698,9 +702,7 @@ TEST_CASE("VIEW-V17 the end-game frontier takes the unseen cells where a wall ru
     CHECK(v.target.north < 50);
     const Vec2f target_c = g_grid.geometry().centreOf(v.target);
     CHECK((v.position_ne - target_c).norm() == Approx(p.range_standoff_m).margin(kTol));
-    CHECK(g_grid.label(g_grid.geometry().cellOf(v.position_ne)) == CellLabel::empty);
-    CHECK(circleClearOfObstacles(g_grid, v.position_ne, p.vehicle_radius_m));
-    CHECK(lineOfSightClear(g_grid, v.position_ne, v.target));
+    checkStandsClearInSight(v, p);
     if (v.target.north == 49 && v.target.east == 41) wall_end = true;
   }
   CHECK(wall_end);
