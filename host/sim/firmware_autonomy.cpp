@@ -206,6 +206,7 @@ std::string FirmwareAutonomy::diagnosticsJson() const {
                    {"fresh_return_give_ups", e.fresh_return_give_ups},
                    {"fallback_viewpoints", e.fallback_viewpoints},
                    {"wide_frontier_viewpoints", e.wide_frontier_viewpoints},
+                   {"viewed_layer_skips", e.viewed_layer_skips},
                    {"viewpoints_unreachable", e.viewpoints_unreachable},
                    {"viewpoints_beyond_water", e.viewpoints_beyond_water},
                    {"face_runs", e.face_runs}, {"face_runs_refused", e.face_runs_refused},
@@ -240,6 +241,7 @@ std::string FirmwareAutonomy::diagnosticsJson() const {
                        {"merged", g.merged},
                        {"camera_fallback_candidates", g.camera_fallback_candidates},
                        {"camera_fallback_kept", g.camera_fallback_kept},
+                       {"camera_viewed_layer_skipped", g.camera_viewed_layer_skipped},
                        {"dropped_capacity", g.dropped_capacity},
                        {"discarded", discarded},
                        {"structures", structures}};

@@ -29,6 +29,7 @@ const TuningField kFields[] = {
     UVP_REAL("los.integral_gain", los.integral_gain),
     UVP_REAL("view.range_standoff_m", view.range_standoff_m),
     UVP_REAL("view.camera_standoff_m", view.camera_standoff_m),
+    UVP_REAL("view.viewed_layer_m", view.viewed_layer_m),
     UVP_REAL("nbv.angle_weight_m", nbv.angle_weight_m),
     UVP_REAL("risk.influence_m", risk.influence_m),
     UVP_REAL("risk.risk_gain", risk.risk_gain),

@@ -30,7 +30,8 @@ const char* describe(ExplorerError e) {
       return "tuning: the fresh-return guard needs a finite range, finite clearance, lookahead and "
              "unmapped distance >= 0, and age and hold limit > 0; the run pivot turn and the "
              "range arrival reach must be finite and >= 0; the risk map needs 0 <= gain <= 1000, "
-             "influence > 0 and 0 <= camera weight <= 100";
+             "influence > 0 and 0 <= camera weight <= 100; the viewed layer distance must lie "
+             "in [0, camera range]";
     case ExplorerError::not_configured: return "mission not configured";
   }
   return "invalid error code";
@@ -102,7 +103,11 @@ ExplorerError Explorer::configure(const MissionSpec& spec, GridConfigError& grid
   view.camera_max_range_m = spec.camera.max_range_m;
   view.camera_standoff_m = std::min(std::max(view.camera_standoff_m, spec.camera.min_range_m),
                                     spec.camera.max_range_m);
-  if (validate(view) != ViewParamsError::ok) return ExplorerError::bad_camera;
+  if (const ViewParamsError e = validate(view); e != ViewParamsError::ok) {
+    // The layer distance is the tuning's; the rest follows the camera of the MissionSpec.
+    return e == ViewParamsError::viewed_layer_out_of_range ? ExplorerError::bad_tuning
+                                                           : ExplorerError::bad_camera;
+  }
   RiskParams risk = tuning_.risk;
   risk.vehicle_radius_m = spec.vehicle.radius_m + tuning_.safety_margin_m;
   risk.camera_axis_rad = cameraAxisBearingRad(spec.camera.side);  // PLAN-24: the vehicle's camera
@@ -317,6 +322,8 @@ void Explorer::viewCycle(TimeUs now_us, const Pose2& pose) {
         generator_.appendWideRangeFrontier(grid_, objects_, viewpoints_);
     dropUnreachableViewpoints();
   }
+  // The generator's statistics cover this cycle's generate() and appends (VIEW-26).
+  counters_.viewed_layer_skips += generator_.stats().camera_viewed_layer_skipped;
 
   // Structures with work left: those that still own a viewpoint.
   structures_total_ = 0;

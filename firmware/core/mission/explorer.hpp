@@ -106,6 +106,14 @@ class MissionCore {
 // Risk weighting for the mission: the risk vanishes 1.5 m beyond the vehicle circle, so a camera
 // viewpoint's stand-off line (2.5 m from the surface, 1.7 m of water beyond the circle) is
 // risk-free and the path between neighbouring viewpoints runs straight along the surface.
+// The generator as the mission runs it: VIEW-26 on (MIS-25), 1 m, about the navigation drift a
+// harsh-noise mission builds up between two flights of a face.
+inline ViewParams missionViewParams() {
+  ViewParams v;
+  v.viewed_layer_m = 1.0f;
+  return v;
+}
+
 inline RiskParams missionRiskParams() {
   RiskParams r;
   r.influence_m = 1.5f;
@@ -117,7 +125,7 @@ inline RiskParams missionRiskParams() {
 // Defaults are the ones the simulated missions were run with (see sdd.md).
 struct ExplorerTuning {
   MapperParams mapper{};    // sonar, depth and camera fields are overwritten from the MissionSpec
-  ViewParams view{};        // camera side, vehicle radius overwritten from the MissionSpec
+  ViewParams view = missionViewParams();  // camera side, ranges, vehicle radius overwritten from the MissionSpec
   NbvParams nbv{};
   RiskParams risk = missionRiskParams();  // vehicle radius, camera axis and range overwritten from the MissionSpec
   RrtParams rrt{};
@@ -206,6 +214,7 @@ struct ExplorerCounters {
   std::uint64_t planner_errors = 0;
   std::uint64_t fallback_viewpoints = 0;  // camera viewpoints added for stuck structures
   std::uint64_t wide_frontier_viewpoints = 0;  // end-game range viewpoints (VIEW-25, MIS-14)
+  std::uint64_t viewed_layer_skips = 0;  // camera candidates beside a viewed face, per cycle summed (VIEW-26)
   std::uint64_t viewpoints_unreachable = 0;  // dropped: in water the vehicle cannot reach
   std::uint64_t viewpoints_beyond_water = 0;  // dropped: reachable only through unseen cells (MIS-17)
   std::uint64_t face_runs = 0;            // camera targets flown as a face run (MIS-18)

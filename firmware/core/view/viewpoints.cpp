@@ -65,6 +65,8 @@ const char* describe(ViewParamsError e) {
       return "normal depth must lie in 1..kMaxNormalDepthCells";
     case ViewParamsError::vehicle_radius_not_positive: return "vehicle radius must be finite and > 0";
     case ViewParamsError::min_area_negative: return "minimum structure area must be finite and >= 0";
+    case ViewParamsError::viewed_layer_out_of_range:
+      return "viewed layer distance must be finite, >= 0 and at most the camera's maximum range";
   }
   return "invalid error code";
 }
@@ -106,6 +108,10 @@ ViewParamsError validate(const ViewParams& p) {
   }
   if (!finiteParam(p.min_structure_area_m2) || p.min_structure_area_m2 < 0.0f) {
     return ViewParamsError::min_area_negative;
+  }
+  if (!finiteParam(p.viewed_layer_m) || p.viewed_layer_m < 0.0f ||
+      p.viewed_layer_m > p.camera_max_range_m) {
+    return ViewParamsError::viewed_layer_out_of_range;
   }
   return ViewParamsError::ok;
 }
@@ -284,6 +290,23 @@ void ViewpointGenerator::discard(const GridGeometry& geo, const Viewpoint& vp,
   discarded_buckets_.head[b] = static_cast<std::int16_t>(index);
 }
 
+bool ViewpointGenerator::besideViewedFace(const Grid& grid, const CellCoord& target,
+                                          const Vec2f& normal_ne) const {
+  if (!(params_.viewed_layer_m > 0.0f)) return false;
+  const GridGeometry& geo = grid.geometry();
+  const Vec2f target_c = geo.centreOf(target);
+  const float step_m = 0.5f * geo.resolution_m;
+  // Bound: viewed_layer_m <= camera_max_range_m (validate), two cells per step.
+  const std::int32_t steps = static_cast<std::int32_t>(params_.viewed_layer_m / step_m);
+  for (std::int32_t j = 1; j <= steps; ++j) {
+    const Vec2f offset = (step_m * static_cast<float>(j)) * normal_ne;
+    for (const CellCoord c : {geo.cellOf(target_c + offset), geo.cellOf(target_c - offset)}) {
+      if (c != target && geo.inBounds(c) && grid.cell(c).label == CellLabel::viewed) return true;
+    }
+  }
+  return false;
+}
+
 void ViewpointGenerator::consider(const Grid& grid, Viewpoint& vp, ViewpointSet& out) {
   const GridGeometry& geo = grid.geometry();
   const Vec2f target_c = geo.centreOf(vp.target);
@@ -292,6 +315,10 @@ void ViewpointGenerator::consider(const Grid& grid, Viewpoint& vp, ViewpointSet&
     vp.position_ne = target_c;
     vp.heading_rad = 0.0f;
     discard(geo, vp, DiscardReason::no_normal);
+    return;
+  }
+  if (vp.kind == ViewpointKind::camera && besideViewedFace(grid, vp.target, nr.normal_ne)) {
+    ++stats_.camera_viewed_layer_skipped;
     return;
   }
   const float standoff =

@@ -108,6 +108,11 @@ struct ViewParams {
   // the map stops beams at confirmed surfaces (MAP-14); 2 or 3 discarded too many range
   // viewpoints in thinly observed water in closed-loop missions.
   std::uint16_t min_water_observations = 1;
+  // VIEW-26: a camera candidate with a viewed cell along its surface normal (either way) within
+  // this distance is skipped: it is a layer beside a face the camera has seen, which navigation
+  // drift paints when the face is mapped again from a shifted pose, not a face of its own.
+  // 0 (the paper's rule) turns it off; at most camera_max_range_m.
+  float viewed_layer_m = 0.0f;
 };
 
 enum class ViewParamsError : std::uint8_t {
@@ -119,6 +124,7 @@ enum class ViewParamsError : std::uint8_t {
   normal_depth_out_of_range,    // 1..config::kMaxNormalDepthCells
   vehicle_radius_not_positive,
   min_area_negative,
+  viewed_layer_out_of_range,  // must be finite, in [0, camera_max_range_m]
 };
 const char* describe(ViewParamsError e);
 ViewParamsError validate(const ViewParams& p);
@@ -143,6 +149,7 @@ struct GenerateStats {
   std::uint32_t range_wide_kept = 0;        // viewpoints the end-game frontier added
   std::uint32_t skipped_no_structure = 0;  // target's structure untracked or ignored
   std::uint32_t range_turned = 0;          // range viewpoints placed off the normal (VIEW-23)
+  std::uint32_t camera_viewed_layer_skipped = 0;  // camera candidates beside a viewed face (VIEW-26)
   std::uint32_t flipped = 0;               // viewpoints placed on the opposite normal (VIEW-24)
   std::array<std::uint32_t, kDiscardReasonCount> discarded{};  // per DiscardReason
   std::uint32_t merged = 0;              // valid candidates merged into a kept viewpoint
@@ -231,6 +238,8 @@ class ViewpointGenerator {
   std::int32_t findMerge(const Buckets& b, const GridGeometry& geo, const Set& set, Get get,
                          const Viewpoint& vp) const;
   void consider(const Grid& grid, Viewpoint& vp, ViewpointSet& out);
+  // VIEW-26: a viewed cell within viewed_layer_m of the target along +-normal (half-cell steps).
+  bool besideViewedFace(const Grid& grid, const CellCoord& target, const Vec2f& normal_ne) const;
   void discard(const GridGeometry& geo, const Viewpoint& vp, DiscardReason reason);
 
   ViewParams params_{};

@@ -204,6 +204,48 @@ TEST_CASE("VIEW-V11 stuck camera frontier: every unviewed surface cell becomes a
   CHECK(camera > 0);
 }
 
+TEST_CASE("VIEW-V18 a layer of unviewed cells beside a viewed face gets no camera viewpoint; the face's continuation does",
+          "[view][viewpoints][VIEW-V18][VIEW-26]") {
+  // The straight wall's south face viewed over cols 10-40 (row 50); cols 41-69 not yet. In front
+  // of the viewed part, one cell out (row 49, cols 15-35), a copy of the face the navigation's
+  // drift painted: occupied cells next to viewed ones, so camera frontier cells by the paper's
+  // rule, with a clear line of sight from the water.
+  paintStraightWall();
+  paintRect(g_grid, 50, 10, 50, 40, CellLabel::viewed);
+  paintRect(g_grid, 49, 15, 49, 35, CellLabel::occupied);
+  auto targets = [](bool& layer, bool& continuation) {
+    layer = continuation = false;
+    for (const Viewpoint& v : g_set) {
+      if (v.kind != ViewpointKind::camera) continue;
+      if (v.target.north == 49) layer = true;
+      if (v.target.north == 50 && v.target.east >= 41) continuation = true;
+    }
+  };
+  bool layer = false, continuation = false;
+  ViewParams p;
+  REQUIRE(p.viewed_layer_m == 0.0f);  // the paper's rule unless asked for
+  REQUIRE(run(p) == GenerateStatus::ok);
+  targets(layer, continuation);
+  CHECK(layer);  // without the rule the copy is inspected
+  CHECK(continuation);
+  CHECK(g_gen.stats().camera_viewed_layer_skipped == 0);
+
+  p.viewed_layer_m = 1.0f;
+  REQUIRE(run(p) == GenerateStatus::ok);
+  targets(layer, continuation);
+  CHECK_FALSE(layer);  // a viewed cell lies 0.5 m behind each along its normal
+  CHECK(continuation);  // along the face, not across it: still a target
+  CHECK(g_gen.stats().camera_viewed_layer_skipped > 0);
+  for (const Viewpoint& v : g_set) checkViewpointIndependently(v, p);
+
+  // Refused: negative, non-finite, beyond the camera's range.
+  for (const float bad : {-0.5f, std::nanf(""), 6.0f}) {
+    p.viewed_layer_m = bad;
+    CHECK(validate(p) == ViewParamsError::viewed_layer_out_of_range);
+  }
+  CHECK(std::string(describe(ViewParamsError::viewed_layer_out_of_range)).find("layer") != std::string::npos);
+}
+
 TEST_CASE("VIEW-V03 convex corner: both faces and the corner get valid viewpoints",
           "[view][viewpoints][VIEW-V03][VIEW-06][VIEW-08][VIEW-10]") {
   REQUIRE(makeBox(g_grid, 40.0f, 0.5f));
