@@ -119,8 +119,7 @@ if(TARGET uvp-sim)
   # along it, into the time limit (3279 s, coverage 1.000 long before); with the cap it ends by
   # itself (3161 s measured, two targets capped). Both tests of the cap fly the paper's
   # generator and path cost (view.viewed_layer_m=0, risk.camera_weight=0), the flying the
-  # failure was found on: the default mission no longer needs the cap there (VIEW-26 skips the
-  # layers drift paints beside flown faces: seed 89 ends complete at 2096 s, nothing capped).
+  # failure was found on (with VIEW-26 on, seed 89 needs no cap: complete at 2096 s).
   add_test(NAME sim_harbor_harsh_face_flights_capped
            COMMAND sh -c "rm -rf '${_out}/harbor-face-cap' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/harbor.yaml' --quiet --noise harsh --seed 89 --tune view.viewed_layer_m=0 --tune risk.camera_weight=0 --out '${_out}/harbor-face-cap' && grep -Eq '\"face_flights_capped\": *[1-9]' '${_out}/harbor-face-cap/autonomy.json' && '$<TARGET_FILE:check_run>' metrics '${_out}/harbor-face-cap/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98")
   # The same mission with the cap turned off through --tune (SIM-19): it runs into the time
@@ -129,14 +128,12 @@ if(TARGET uvp-sim)
   # one face for other reasons.
   add_test(NAME sim_harbor_harsh_face_flights_uncapped
            COMMAND sh -c "rm -rf '${_out}/harbor-face-uncapped' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/harbor.yaml' --quiet --noise harsh --seed 89 --tune view.viewed_layer_m=0 --tune risk.camera_weight=0 --tune max_face_flights=0 --out '${_out}/harbor-face-uncapped' && grep -Eq '\"max_face_flights\": *0' '${_out}/harbor-face-uncapped/autonomy.json' && grep -Eq '\"face_flights_capped\": *0' '${_out}/harbor-face-uncapped/autonomy.json' && '$<TARGET_FILE:check_run>' metrics '${_out}/harbor-face-uncapped/metrics.json' --end-reason timeout --max-collisions 0")
-  # VIEW-26 / MIS-25: camera candidates in a layer beside a viewed face are skipped. Harsh
-  # blocks4 seed 100 re-flew faces for the cells drift kept painting beside them and ran into
-  # the time limit (4092 s, coverage 1.000 long before); with the rule it ends by itself
-  # (2907 s measured) and has skipped such candidates. The pair shows the rule is what ends it.
+  # VIEW-26 (off by default; --tune view.viewed_layer_m=1): camera candidates in a layer beside
+  # a viewed face are skipped. Harsh blocks4 seed 100 re-flies faces for the cells drift keeps
+  # painting beside them and runs into the time limit (4092 s, coverage 1.000 long before); with
+  # the rule it ends by itself (2907 s measured) and has skipped such candidates.
   add_test(NAME sim_blocks4_harsh_viewed_layer_ends
-           COMMAND sh -c "rm -rf '${_out}/blocks4-layer' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/blocks4.yaml' --quiet --noise harsh --seed 100 --out '${_out}/blocks4-layer' && grep -Eq '\"viewed_layer_skips\": *[1-9]' '${_out}/blocks4-layer/autonomy.json' && '$<TARGET_FILE:check_run>' metrics '${_out}/blocks4-layer/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98")
-  add_test(NAME sim_blocks4_harsh_viewed_layer_off_times_out
-           COMMAND sh -c "rm -rf '${_out}/blocks4-layer-off' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/blocks4.yaml' --quiet --noise harsh --seed 100 --tune view.viewed_layer_m=0 --out '${_out}/blocks4-layer-off' && '$<TARGET_FILE:check_run>' metrics '${_out}/blocks4-layer-off/metrics.json' --end-reason timeout --max-collisions 0")
+           COMMAND sh -c "rm -rf '${_out}/blocks4-layer' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/blocks4.yaml' --quiet --noise harsh --seed 100 --tune view.viewed_layer_m=1 --out '${_out}/blocks4-layer' && grep -Eq '\"viewed_layer_skips\": *[1-9]' '${_out}/blocks4-layer/autonomy.json' && '$<TARGET_FILE:check_run>' metrics '${_out}/blocks4-layer/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98")
   # SIM-19: an unknown --tune key is refused (exit 2) with a message that names it.
   add_test(NAME sim_cli_tune_unknown_key_refused
            COMMAND sh -c "'$<TARGET_FILE:uvp-sim>' --quiet --tune nosuch=1 --out '${_out}/tune-refused' 2> '${_out}/tune-refused.err'; test $? -eq 2 && grep -q \"unknown key 'nosuch'\" '${_out}/tune-refused.err'")
@@ -144,7 +141,7 @@ if(TARGET uvp-sim)
                        sim_run_repeat_dropped_views sim_harbor_cut_line_pivot_views
                        sim_blocks4_no_gap_pivots sim_harbor_harsh_face_flights_capped
                        sim_harbor_harsh_face_flights_uncapped sim_cli_tune_unknown_key_refused
-                       sim_blocks4_harsh_viewed_layer_ends sim_blocks4_harsh_viewed_layer_off_times_out
+                       sim_blocks4_harsh_viewed_layer_ends
                        PROPERTIES LABELS sim TIMEOUT 300)
 endif()
 

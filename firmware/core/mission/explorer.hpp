@@ -106,14 +106,6 @@ class MissionCore {
 // Risk weighting for the mission: the risk vanishes 1.5 m beyond the vehicle circle, so a camera
 // viewpoint's stand-off line (2.5 m from the surface, 1.7 m of water beyond the circle) is
 // risk-free and the path between neighbouring viewpoints runs straight along the surface.
-// The generator as the mission runs it: VIEW-26 on (MIS-25), 1 m, about the navigation drift a
-// harsh-noise mission builds up between two flights of a face.
-inline ViewParams missionViewParams() {
-  ViewParams v;
-  v.viewed_layer_m = 1.0f;
-  return v;
-}
-
 inline RiskParams missionRiskParams() {
   RiskParams r;
   r.influence_m = 1.5f;
@@ -125,7 +117,7 @@ inline RiskParams missionRiskParams() {
 // Defaults are the ones the simulated missions were run with (see sdd.md).
 struct ExplorerTuning {
   MapperParams mapper{};    // sonar, depth and camera fields are overwritten from the MissionSpec
-  ViewParams view = missionViewParams();  // camera side, ranges, vehicle radius overwritten from the MissionSpec
+  ViewParams view{};  // camera side, ranges, vehicle radius overwritten from the MissionSpec; VIEW-26 off
   NbvParams nbv{};
   RiskParams risk = missionRiskParams();  // vehicle radius, camera axis and range overwritten from the MissionSpec
   RrtParams rrt{};

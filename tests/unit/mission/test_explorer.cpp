@@ -152,7 +152,7 @@ TEST_CASE("MIS-01 a bad mission spec is refused with a reason", "[mission]") {
   REQUIRE(g_explorer.configure(spec, ge) == ExplorerError::bad_vehicle);
   REQUIRE(std::string(describe(ExplorerError::bad_sonar)).find("sonar") != std::string::npos);
   // The fresh-return guard's tuning (MIS-20), the run pivot turn (MIS-19), the range arrival's
-  // reach (MIS-21), the risk map's (MIS-24) and the viewed layer (MIS-25): each bad field is
+  // reach (MIS-21), the risk map's (MIS-24) and the viewed layer (VIEW-26): each bad field is
   // refused, by name.
   for (int bad = 0; bad < 15; ++bad) {
     ExplorerTuning t;
@@ -170,7 +170,7 @@ TEST_CASE("MIS-01 a bad mission spec is refused with a reason", "[mission]") {
     if (bad == 10) t.risk.camera_weight = -1.0f;  // PLAN-24, MIS-24
     if (bad == 11) t.risk.camera_weight = std::nanf("");
     if (bad == 12) t.risk.influence_m = 0.0f;
-    if (bad == 13) t.view.viewed_layer_m = -1.0f;  // VIEW-26, MIS-25
+    if (bad == 13) t.view.viewed_layer_m = -1.0f;  // VIEW-26
     if (bad == 14) t.view.viewed_layer_m = 50.0f;  // beyond the camera's range
     g_explorer.setTuning(t);
     CHECK(g_explorer.configure(wallSpec(), ge) == ExplorerError::bad_tuning);
@@ -189,7 +189,6 @@ TEST_CASE("MIS-24 the planner's camera term looks where the mission's camera loo
   MissionSpec spec = wallSpec();
   g_explorer.setTuning(ExplorerTuning{});
   REQUIRE(ExplorerTuning{}.risk.camera_weight == 1.0f);  // on by default
-  REQUIRE(ExplorerTuning{}.view.viewed_layer_m == 1.0f);  // MIS-25, likewise
   for (const CameraSide side : {CameraSide::right, CameraSide::left}) {
     spec.camera.side = side;
     spec.camera.max_range_m = side == CameraSide::right ? 5.0f : 4.0f;
