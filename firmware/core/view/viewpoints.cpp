@@ -296,7 +296,7 @@ bool ViewpointGenerator::besideViewedFace(const Grid& grid, const CellCoord& tar
   const GridGeometry& geo = grid.geometry();
   const Vec2f target_c = geo.centreOf(target);
   const float step_m = 0.5f * geo.resolution_m;
-  // Bound: viewed_layer_m <= camera_max_range_m (validate), two cells per step.
+  // Bound: viewed_layer_m <= camera_max_range_m (validate); one cell each way per step.
   const std::int32_t steps = static_cast<std::int32_t>(params_.viewed_layer_m / step_m);
   for (std::int32_t j = 1; j <= steps; ++j) {
     const Vec2f offset = (step_m * static_cast<float>(j)) * normal_ne;

@@ -109,9 +109,10 @@ struct ViewParams {
   // viewpoints in thinly observed water in closed-loop missions.
   std::uint16_t min_water_observations = 1;
   // VIEW-26: a camera candidate with a viewed cell along its surface normal (either way) within
-  // this distance is skipped: it is a layer beside a face the camera has seen, which navigation
-  // drift paints when the face is mapped again from a shifted pose, not a face of its own.
-  // 0 (the paper's rule) turns it off; at most camera_max_range_m.
+  // this distance is skipped, taken for a layer that navigation drift painted beside a face the
+  // camera has seen. It cannot tell that from the far face of a structure thinner than the
+  // distance, which is why the mission leaves it off. 0 (the paper's rule) turns it off; at
+  // most camera_max_range_m.
   float viewed_layer_m = 0.0f;
 };
 
