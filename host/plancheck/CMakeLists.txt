@@ -18,5 +18,5 @@ endforeach()
 
 add_executable(uvp-plancheck main.cpp problems.cpp)
 target_include_directories(uvp-plancheck SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
-target_link_libraries(uvp-plancheck PRIVATE uvp_plan uvp_host_flags ${UVP_OMPL_LIBS}
+target_link_libraries(uvp-plancheck PRIVATE uvp_plan uvp_map uvp_host_flags ${UVP_OMPL_LIBS}
                       yaml-cpp nlohmann_json::nlohmann_json)

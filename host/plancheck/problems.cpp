@@ -10,6 +10,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "host/common/snapshot_files.hpp"
+
 namespace uvp::plancheck {
 
 namespace fs = std::filesystem;
@@ -110,14 +112,6 @@ std::vector<std::uint8_t> readPgm(const std::string& path, int& width, int& heig
     throw std::runtime_error(path + ": truncated pixel data");
   }
   return px;
-}
-
-void writePgm(const std::string& path, int width, int height, const std::vector<std::uint8_t>& px) {
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw std::runtime_error(path + ": cannot write");
-  out << "P5\n" << width << " " << height << "\n255\n";
-  out.write(reinterpret_cast<const char*>(px.data()), static_cast<std::streamsize>(px.size()));
-  if (!out) throw std::runtime_error(path + ": write failed");
 }
 
 Vec2f readPair(const YAML::Node& node, const std::string& key, const std::string& file) {
@@ -280,32 +274,7 @@ Problem loadProblem(const std::string& query_path) {
 
 void writeProblem(const Problem& p, const std::string& dir, const std::string& stem) {
   fs::create_directories(dir);
-  const GridGeometry& g = p.grid->geometry();
-  const int w = g.cells_east;
-  const int h = g.cells_north;
-  std::vector<std::uint8_t> img(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
-  std::vector<std::uint8_t> lab(img.size());
-  for (int row = 0; row < h; ++row) {
-    for (int col = 0; col < w; ++col) {
-      const CellLabel l = p.grid->label(CellCoord{h - 1 - row, col});
-      const std::size_t i = static_cast<std::size_t>(row) * static_cast<std::size_t>(w) + static_cast<std::size_t>(col);
-      lab[i] = static_cast<std::uint8_t>(l);
-      img[i] = isObstacle(l) ? 0 : (l == CellLabel::empty ? 254 : 205);
-    }
-  }
-  writePgm(dir + "/" + stem + ".pgm", w, h, img);
-  writePgm(dir + "/" + stem + ".labels.pgm", w, h, lab);
-  std::ofstream y(dir + "/" + stem + ".yaml");
-  y << "image: " << stem << ".pgm\nresolution: " << g.resolution_m << "\norigin: [" << g.origin_ne.y()
-    << ", " << g.origin_ne.x() << ", 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n"
-    << "labels: " << stem << ".labels.pgm\nframe: ned_box_x_east_y_north\n";
-  std::ofstream q(dir + "/" + stem + ".query.yaml");
-  q << "map: " << stem << ".yaml\nstart: [" << p.start_ne.x() << ", " << p.start_ne.y() << "]\ngoal: ["
-    << p.goal_ne.x() << ", " << p.goal_ne.y() << "]\nvehicle_radius_m: " << p.risk.vehicle_radius_m
-    << "\nrisk_gain: " << p.risk.risk_gain << "\nrisk_influence_m: " << p.risk.influence_m
-    << "\ncamera_weight: " << p.risk.camera_weight << "\ncamera_axis_deg: " << p.risk.camera_axis_rad * (180.0f / kPi)
-    << "\ncamera_range_m: " << p.risk.camera_range_m << "\n";
-  if (!y || !q) throw std::runtime_error(dir + ": cannot write snapshot");
+  host::writeSnapshotFiles(*p.grid, dir, stem, host::planningQuery(p.start_ne, p.goal_ne, p.risk));
 }
 
 }  // namespace uvp::plancheck

@@ -1,6 +1,6 @@
 // Planning problems for uvp-plancheck: generated cluttered maps and map snapshots
 // (ROS map_server PGM + YAML with a label layer, plus <stem>.query.yaml; see
-// /work/notes/snapshot_format.md). Host code: may allocate and throw.
+// firmware/core/map/sdd.md "Snapshot format"). Host code: may allocate and throw.
 #pragma once
 
 #include <cstdint>

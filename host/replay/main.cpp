@@ -21,6 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include "firmware/exec/fw_config.hpp"
+#include "host/common/snapshot_files.hpp"
 #include "host/replay/replay.hpp"
 #include "host/sim/camera.hpp"
 #include "host/sim/cli.hpp"
@@ -184,7 +185,8 @@ int main(int argc, char** argv) {
     if (r.configured() && !track.empty()) {
       const Vec2f end(track.back().north_m, track.back().east_m);
       const Vec2f start(track.front().north_m, track.front().east_m);
-      sim::writeMapSnapshot(r.grid(), opt.out_dir, "snapshot_final", end, start, r.plannerRiskParams());
+      host::writeSnapshotFiles(r.grid(), opt.out_dir, "snapshot_final",
+                               host::planningQuery(end, start, r.plannerRiskParams()));
     }
 
     nlohmann::json j;

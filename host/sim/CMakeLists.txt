@@ -10,7 +10,7 @@ add_library(uvp_sim STATIC
   scripted_autonomy.cpp sonar.cpp truth.cpp vehicle.cpp world.cpp)
 target_include_directories(uvp_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(uvp_sim
-  PUBLIC uvp_common uvp_heap_monitor Eigen3::Eigen nlohmann_json::nlohmann_json
+  PUBLIC uvp_common uvp_map uvp_heap_monitor Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE yaml-cpp PkgConfig::UVP_CAIRO uvp_host_flags)
 target_compile_options(uvp_sim PRIVATE -Wshadow -Wpedantic)
 

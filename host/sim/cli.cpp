@@ -8,6 +8,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "host/common/snapshot_files.hpp"
 #include "host/sim/figures.hpp"
 
 namespace uvp::sim {
@@ -183,8 +184,10 @@ void writeRunOutputs(const World& world, const Autonomy& autonomy, const RunResu
       planner_cost.risk_gain = kSnapshotRiskGain;
       planner_cost.influence_m = kSnapshotRiskInfluence_m;
     }
-    writeMapSnapshot(*d.grid, dir, "snapshot_final", Vec2f(static_cast<float>(end.x()), static_cast<float>(end.y())),
-                     Vec2f(static_cast<float>(start.x()), static_cast<float>(start.y())), planner_cost);
+    host::writeSnapshotFiles(*d.grid, dir, "snapshot_final",
+                             host::planningQuery(Vec2f(static_cast<float>(end.x()), static_cast<float>(end.y())),
+                                                 Vec2f(static_cast<float>(start.x()), static_cast<float>(start.y())),
+                                                 planner_cost));
   }
 }
 

@@ -569,46 +569,4 @@ void writeHistogramFigure(const std::vector<double>& a, const std::string& a_tit
   cv.finish();
 }
 
-namespace {
-void writePgm(const std::string& path, const GridGeometry& g, const std::vector<unsigned char>& px) {
-  std::ofstream f(path, std::ios::binary);
-  if (!f) throw std::runtime_error(path + ": cannot write");
-  f << "P5\n" << g.cells_east << " " << g.cells_north << "\n255\n";
-  f.write(reinterpret_cast<const char*>(px.data()), static_cast<std::streamsize>(px.size()));
-  if (!f) throw std::runtime_error(path + ": write failed");
-}
-}  // namespace
-
-void writeMapSnapshot(const Grid& grid, const std::string& dir, const std::string& stem, const Vec2f& start_ne,
-                      const Vec2f& goal_ne, const RiskParams& risk) {
-  const GridGeometry& g = grid.geometry();
-  std::vector<unsigned char> occ(static_cast<std::size_t>(g.cellCount())), lab(occ.size());
-  std::size_t k = 0;
-  for (std::int32_t row = 0; row < g.cells_north; ++row) {
-    const std::int32_t n = g.cells_north - 1 - row;  // image row 0 = northernmost cells
-    for (std::int32_t e = 0; e < g.cells_east; ++e, ++k) {
-      const CellLabel l = grid.cell(CellCoord{n, e}).label;
-      occ[k] = isObstacle(l) ? 0 : (l == CellLabel::empty ? 254 : 205);
-      lab[k] = static_cast<unsigned char>(l);
-    }
-  }
-  const std::string base = dir + "/" + stem;
-  writePgm(base + ".pgm", g, occ);
-  writePgm(base + ".labels.pgm", g, lab);
-  {
-    std::ofstream y(base + ".yaml");
-    y << "image: " << stem << ".pgm\nresolution: " << g.resolution_m << "\norigin: [" << g.origin_ne.y() << ", "
-      << g.origin_ne.x() << ", 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\nlabels: " << stem
-      << ".labels.pgm\nframe: ned_box_x_east_y_north\n";
-    if (!y) throw std::runtime_error(base + ".yaml: write failed");
-  }
-  std::ofstream q(base + ".query.yaml");
-  q << "map: " << stem << ".yaml\nstart: [" << start_ne.x() << ", " << start_ne.y() << "]\ngoal: [" << goal_ne.x()
-    << ", " << goal_ne.y() << "]\nvehicle_radius_m: " << risk.vehicle_radius_m << "\nrisk_gain: " << risk.risk_gain
-    << "\nrisk_influence_m: " << risk.influence_m << "\ncamera_weight: " << risk.camera_weight
-    << "\ncamera_axis_deg: " << risk.camera_axis_rad * (180.0f / kPi) << "\ncamera_range_m: " << risk.camera_range_m
-    << "\n";
-  if (!q) throw std::runtime_error(base + ".query.yaml: write failed");
-}
-
 }  // namespace uvp::sim

@@ -46,10 +46,5 @@ void writeHistogramFigure(const std::vector<double>& a, const std::string& a_tit
                           const std::vector<double>& b, const std::string& b_title,
                           const std::string& title, const std::string& path);
 
-// Map snapshot and planning query (format: firmware/core/map/sdd.md "Snapshot format", ROS map_server compatible):
-// <stem>.pgm, <stem>.labels.pgm, <stem>.yaml, <stem>.query.yaml in `dir`.
-// The query carries `risk` (radius, gain, influence and the camera term) as the planner's cost.
-void writeMapSnapshot(const Grid& grid, const std::string& dir, const std::string& stem,
-                      const Vec2f& start_ne, const Vec2f& goal_ne, const RiskParams& risk);
 
 }  // namespace uvp::sim
