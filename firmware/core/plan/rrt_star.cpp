@@ -673,12 +673,7 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
       if (c_new + inc >= cost_[node]) continue;
       if (nb_valid_[i] == 0) nb_valid_[i] = valid(map, x_new, pos_[node]) ? 1 : -1;
       if (nb_valid_[i] != 1) continue;
-      unlinkChild(nb);
-      inc_[node] = inc;
-      cost_[node] = c_new + inc;
-      linkChild(added, nb);
-      propagateCosts(nb);
-      ++stats_.rewires;
+      rewire(nb, added, inc);
     }
   } else {
     // The edge new -> neighbour costs what neighbour -> new does (nb_inc_ once exact).
@@ -725,18 +720,23 @@ void RrtStar::step(const RiskMap& map, RrtSlice& slice) {
       if (c_new + nb_inc_[i] >= cost_[node]) continue;
       if (nb_valid_[i] == 0) nb_valid_[i] = valid(map, x_new, pos_[node]) ? 1 : -1;
       if (nb_valid_[i] != 1) continue;
-      unlinkChild(nb);
-      inc_[node] = nb_inc_[i];
-      cost_[node] = c_new + nb_inc_[i];
-      linkChild(added, nb);
-      propagateCosts(nb);
-      ++stats_.rewires;
+      rewire(nb, added, nb_inc_[i]);
     }
   }
 
   if (goal_node_ == kNone && (x_new - goal_).norm() <= params_.goal_tolerance_m) {
     goal_node_ = added;
   }
+}
+
+void RrtStar::rewire(Index child, Index new_parent, float inc_cost) {
+  const std::size_t c = static_cast<std::size_t>(child);
+  unlinkChild(child);
+  inc_[c] = inc_cost;
+  cost_[c] = cost_[static_cast<std::size_t>(new_parent)] + inc_cost;
+  linkChild(new_parent, child);
+  propagateCosts(child);
+  ++stats_.rewires;
 }
 
 bool RrtStar::costBelow(const RiskMap& map, std::size_t a, std::size_t b, float limit,

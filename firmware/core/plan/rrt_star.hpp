@@ -177,6 +177,9 @@ class RrtStar {
   void linkChild(Index parent, Index child);
   void unlinkChild(Index child);
   void propagateCosts(Index root);
+  // Re-parents `child` under `new_parent` with edge cost `inc_cost` (new_parent -> child) and
+  // carries the change of cost down its subtree.
+  void rewire(Index child, Index new_parent, float inc_cost);
   std::int32_t bucketOf(const Vec2f& p) const;
   void sortNodesByBucket();  // the bucket index: all nodes, counting sort by bucket, O(n + buckets)
   Index nearest(const Vec2f& q) const;
