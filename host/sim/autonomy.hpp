@@ -92,6 +92,10 @@ class Autonomy {
   // period's commands on entry, so an autonomy may change only what it wants to change.
   virtual void step(TimeUs now, const SensorBatch& in, ActuatorCommands& out) = 0;
 
+  // What the autonomy is doing now, in its own words (camera_frames.csv's `activity`); empty
+  // when it does not say (the test drivers, a firmware in another process).
+  virtual const char* activity() const { return ""; }
+
   // --- Data for figures and metrics (called after the mission; defaults: nothing) ---
   virtual const Grid* labelGrid() const { return nullptr; }
   virtual std::vector<ViewpointMark> selectedViewpoints() const { return {}; }

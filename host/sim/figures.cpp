@@ -506,13 +506,13 @@ void writeCameraFramesCsv(const RunResult& run, const std::string& path) {
   std::ofstream f(path);
   if (!f) throw std::runtime_error(path + ": cannot write");
   f << "time_s,true_north_m,true_east_m,true_yaw_deg,surge_mps,yaw_rate_deg_s,on_structure,"
-       "axis_to_normal_deg,samples_new\n";
-  char buf[256];
+       "axis_to_normal_deg,samples_new,activity\n";
+  char buf[320];
   for (const auto& s : run.frames_log) {
-    std::snprintf(buf, sizeof buf, "%.2f,%.3f,%.3f,%.2f,%.3f,%.2f,%d,%.2f,%d\n", s.t_s, s.truth_ne.x(),
+    std::snprintf(buf, sizeof buf, "%.2f,%.3f,%.3f,%.2f,%.3f,%.2f,%d,%.2f,%d,%s\n", s.t_s, s.truth_ne.x(),
                   s.truth_ne.y(), s.truth_yaw_rad * 180.0 / M_PI, s.surge_mps,
                   s.yaw_rate_rad_s * 180.0 / M_PI, s.on_structure ? 1 : 0,
-                  s.on_structure ? s.axis_angle_deg : 0.0, s.samples_new);
+                  s.on_structure ? s.axis_angle_deg : 0.0, s.samples_new, s.activity.c_str());
     f << buf;
   }
   if (!f) throw std::runtime_error(path + ": write failed");

@@ -190,6 +190,8 @@ bool FirmwareAutonomy::riskLayer(FloatLayer& out) const {
   return replay::riskLayer(impl_->explorer, out);
 }
 
+const char* FirmwareAutonomy::activity() const { return describe(impl_->explorer.activity()); }
+
 std::string FirmwareAutonomy::diagnosticsJson() const {
   const ExplorerCounters& e = impl_->explorer.counters();
   const MapperCounters& m = impl_->explorer.mapper().counters();
@@ -214,6 +216,7 @@ std::string FirmwareAutonomy::diagnosticsJson() const {
                    {"run_repeats_dropped", e.run_repeats_dropped},
                    {"face_run_resumes", e.face_run_resumes},
                    {"face_run_extensions", e.face_run_extensions},
+                   {"inspection_pass_steps", e.inspection_pass_steps},
                    {"pivot_transits", e.pivot_transits},
                    {"line_start_pivots", e.line_start_pivots},
                    {"neighbour_cut_lines", e.neighbour_cut_lines},

@@ -49,6 +49,7 @@ class FirmwareAutonomy final : public Autonomy {
   bool writeBusLog(const std::string& path) const override;
   std::string diagnosticsJson() const override;
   std::string name() const override { return "firmware"; }
+  const char* activity() const override;  // describe(Explorer::activity())
 
   // The frames of the whole mission, both directions, in bus order (for tests and replay).
   const std::deque<hal::CanFrame>& busFrames() const { return bus_frames_; }

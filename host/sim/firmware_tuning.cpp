@@ -41,9 +41,12 @@ const TuningField kFields[] = {
     UVP_REAL("range_target_off_bow_rad", range_target_off_bow_rad),
     UVP_REAL("safety_margin_m", safety_margin_m),
     UVP_REAL("aligned_heading_rad", aligned_heading_rad),
+    UVP_REAL("inspection_speed_mps", inspection_speed_mps),
+    UVP_REAL("inspection_heading_rad", inspection_heading_rad),
     UVP_REAL("fresh_return_range_m", fresh_return_range_m),
     UVP_COUNT("fresh_return_min_count", fresh_return_min_count),
     UVP_COUNT("max_face_flights", max_face_flights),
+    UVP_COUNT("inspection_flights", inspection_flights),
 };
 
 #undef UVP_REAL

@@ -189,7 +189,7 @@ RunResult MissionRunner::run(Autonomy& autonomy) {
       const FrameResult fr = camera.frame(s.position_ne, s.yaw_rad, s.depth_m);
       res.frames_log.push_back(FrameSample{static_cast<double>(t) * 1e-6, s.position_ne, s.yaw_rad,
                                            s.surge_mps, s.yaw_rate_rad_s, fr.on_structure,
-                                           fr.axis_angle_deg, fr.samples_new});
+                                           fr.axis_angle_deg, fr.samples_new, autonomy.activity()});
       ++res.frames;
       next_frame += frame_period;
     }

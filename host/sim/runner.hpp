@@ -60,6 +60,7 @@ struct FrameSample {
   bool on_structure = false;
   double axis_angle_deg = 0.0;  // angle between the reversed optical axis and the normal
   int samples_new = 0;          // outline samples seen for the first time
+  std::string activity;         // Autonomy::activity() when the frame was taken
 };
 
 struct RunResult {

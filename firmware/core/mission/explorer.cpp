@@ -15,6 +15,23 @@ float headingWithinReach(float arrival_rad, float bearing_rad, float reach_rad) 
   return wrapPi(arrival_rad + turn);
 }
 
+const char* describe(ExplorerActivity a) {
+  switch (a) {
+    case ExplorerActivity::idle: return "idle";
+    case ExplorerActivity::initial_scan: return "initial_scan";
+    case ExplorerActivity::holding: return "holding";
+    case ExplorerActivity::searching: return "searching";
+    case ExplorerActivity::range_flight: return "range_flight";
+    case ExplorerActivity::camera_flight: return "camera_flight";
+    case ExplorerActivity::run_approach: return "run_approach";
+    case ExplorerActivity::run_line: return "run_line";
+    case ExplorerActivity::run_exit: return "run_exit";
+    case ExplorerActivity::dwelling: return "dwelling";
+    case ExplorerActivity::complete: return "complete";
+  }
+  return "invalid activity";
+}
+
 const char* describe(ExplorerError e) {
   switch (e) {
     case ExplorerError::ok: return "ok";
@@ -31,7 +48,8 @@ const char* describe(ExplorerError e) {
              "unmapped distance >= 0, and age and hold limit > 0; the run pivot turn and the "
              "range arrival reach must be finite and >= 0; the risk map needs 0 <= gain <= 1000, "
              "influence > 0 and 0 <= camera weight <= 100; the viewed layer distance must lie "
-             "in [0, camera range]";
+             "in [0, camera range]; the inspection speed must be finite and >= 0, its heading "
+             "band in [0, pi]";
     case ExplorerError::not_configured: return "mission not configured";
   }
   return "invalid error code";
@@ -85,7 +103,9 @@ ExplorerError Explorer::configure(const MissionSpec& spec, GridConfigError& grid
       !std::isfinite(tuning_.fresh_return_unmapped_m) || tuning_.fresh_return_unmapped_m < 0.0f ||
       tuning_.fresh_return_age_us <= 0 || tuning_.fresh_return_hold_limit_us <= 0 ||
       !std::isfinite(tuning_.run_pivot_turn_rad) || tuning_.run_pivot_turn_rad < 0.0f ||
-      !std::isfinite(tuning_.range_target_off_bow_rad) || tuning_.range_target_off_bow_rad < 0.0f) {
+      !std::isfinite(tuning_.range_target_off_bow_rad) || tuning_.range_target_off_bow_rad < 0.0f ||
+      !std::isfinite(tuning_.inspection_speed_mps) || tuning_.inspection_speed_mps < 0.0f ||
+      !(tuning_.inspection_heading_rad >= 0.0f && tuning_.inspection_heading_rad <= kPi)) {
     return ExplorerError::bad_tuning;
   }
   GridGeometry geometry;
@@ -160,6 +180,7 @@ ExplorerError Explorer::configure(const MissionSpec& spec, GridConfigError& grid
   target_is_search_ = false;
   replanning_ = false;
   run_active_ = false;
+  run_earlier_flights_ = 0;
   recent_run_count_ = 0;
   next_recent_run_ = 0;
   pivot_count_ = 0;
@@ -167,6 +188,7 @@ ExplorerError Explorer::configure(const MissionSpec& spec, GridConfigError& grid
   search_done_ = false;
   search_visited_.fill(0);
   have_last_step_ = false;
+  activity_ = ExplorerActivity::idle;
   scan_turned_rad_ = 0.0f;
   arrival_heading_rad_ = NAN;
   structures_total_ = 0;
@@ -261,6 +283,32 @@ void Explorer::step(TimeUs now_us, const NavState& nav, std::uint32_t planner_it
   }
   updateMotion(now_us, pose, planner_iterations, dt_s, out);
   fillStatus(out);
+  activity_ = classifyActivity(pose);
+}
+
+ExplorerActivity Explorer::classifyActivity(const Pose2& pose) const {
+  if (phase_ == ExplorerPhase::complete) return ExplorerActivity::complete;
+  switch (motion_) {
+    case Motion::initial_scan: return ExplorerActivity::initial_scan;
+    case Motion::dwelling: return ExplorerActivity::dwelling;
+    case Motion::hold:
+    case Motion::planning: return ExplorerActivity::holding;
+    case Motion::following: break;
+  }
+  if (target_is_search_) return ExplorerActivity::searching;
+  if (!run_active_) {
+    return target_.kind == ViewpointKind::camera ? ExplorerActivity::camera_flight
+                                                 : ExplorerActivity::range_flight;
+  }
+  const Vec2f along = headingVector(face_run_.heading_rad);
+  const Vec2f rel = pose.position_ne - face_run_.line_start_ne;
+  const float tau_m = rel.dot(along);
+  const float length_m = (face_run_.line_end_ne - face_run_.line_start_ne).dot(along);
+  if (tau_m > length_m) return ExplorerActivity::run_exit;
+  const float off_m = std::fabs(rel.x() * along.y() - rel.y() * along.x());
+  const bool along_line = std::fabs(wrapPi(pose.yaw_rad - face_run_.heading_rad)) <= tuning_.aligned_heading_rad;
+  return tau_m >= 0.0f && off_m <= 1.0f && along_line ? ExplorerActivity::run_line
+                                                     : ExplorerActivity::run_approach;
 }
 
 void Explorer::viewCycle(TimeUs now_us, const Pose2& pose) {
@@ -558,7 +606,12 @@ void Explorer::startPlanning(TimeUs now_us, const Pose2& pose) {
       return;
     }
     if (planned) {
-      if (!was_run) ++counters_.face_runs;
+      if (!was_run) {
+        ++counters_.face_runs;
+        // MIS-25: a face flown to its end before is flown again for what those passes missed
+        // (cells turned occupied since); past inspection_flights of them, at the transit speed.
+        run_earlier_flights_ = flightsOfFace(run);
+      }
       face_run_ = run;
       run_active_ = true;
       if (!was_run) run_closest_ne_ = start;  // the vehicle's place nearest the viewpoint so far
@@ -747,6 +800,7 @@ void Explorer::extendFaceRun(const Pose2& pose) {
   face_run_.line_end_ne = found.line_end_ne;
   face_run_.exit_ne = found.exit_ne;
   face_run_.wide_exit = found.wide_exit;
+  face_run_.face_end_ne = found.face_end_ne;
   face_run_.face_length_m += beyond_m;
   if (resumeFaceRun(pose.position_ne)) {
     ++counters_.face_run_extensions;
@@ -923,6 +977,21 @@ float Explorer::guardedSurge(TimeUs now_us, const Pose2& pose, const LosOutput& 
   return 0.0f;
 }
 
+float Explorer::passSurgeLimit(const Pose2& pose) const {
+  const float limit = spec_.vehicle.max_speed_mps;
+  if (!run_active_ || run_earlier_flights_ >= tuning_.inspection_flights ||
+      !(tuning_.inspection_speed_mps > 0.0f && tuning_.inspection_speed_mps < limit)) {
+    return limit;
+  }
+  if (!(std::fabs(wrapPi(pose.yaw_rad - face_run_.heading_rad)) <= tuning_.inspection_heading_rad)) {
+    return limit;  // turning onto the line or converging on it: the camera is not square yet
+  }
+  const Vec2f along = headingVector(face_run_.heading_rad);
+  const float abreast_m = (pose.position_ne - face_run_.face_start_ne).dot(along);
+  const float face_m = (face_run_.face_end_ne - face_run_.face_start_ne).dot(along);
+  return abreast_m >= 0.0f && abreast_m <= face_m ? tuning_.inspection_speed_mps : limit;
+}
+
 bool Explorer::joinFromVehicle(const Pose2& pose) {
   const Vec2f& here = pose.position_ne;
   if (flown_path_.empty()) return false;
@@ -970,6 +1039,10 @@ void Explorer::updateMotion(TimeUs now_us, const Pose2& pose, std::uint32_t plan
         run_closest_ne_ = pose.position_ne;
       }
       out.surge_mps = guardedSurge(now_us, pose, lo);
+      if (const float pass_limit = passSurgeLimit(pose); pass_limit < spec_.vehicle.max_speed_mps) {
+        ++counters_.inspection_pass_steps;
+        out.surge_mps = std::min(out.surge_mps, pass_limit);
+      }
       if (fresh_holding_ && now_us - fresh_hold_since_us_ > tuning_.fresh_return_hold_limit_us) {
         // Held in front of returns the map does not show for too long: the path leads into
         // them. Given up as a plan that fails is (MIS-08); the next choice plans on a newer map.

@@ -54,7 +54,8 @@ enum class ExplorerError : std::uint8_t {
   bad_sonar,          // ranges/step/sector out of order or non-finite
   bad_camera,
   bad_vehicle,
-  bad_tuning,         // the fresh-return guard (MIS-20), pivot turn (MIS-19), range reach (MIS-21)
+  bad_tuning,         // the fresh-return guard (MIS-20), pivot turn (MIS-19), range reach (MIS-21),
+                      // inspection pass (MIS-25), risk map, viewed layer
   not_configured,
 };
 const char* describe(ExplorerError e);
@@ -65,6 +66,23 @@ enum class ExplorerPhase : std::uint8_t {
   inspecting,     // a viewpoint is chosen and being approached
   complete,       // no viewpoint left
 };
+
+// What the vehicle is doing, as the explorer decided it in its last step: for telemetry and for
+// telling where camera frames are taken (uvp-sim's camera_frames.csv).
+enum class ExplorerActivity : std::uint8_t {
+  idle = 0,        // not configured, or not stepped yet
+  initial_scan,    // the turn in place at the start
+  holding,         // planning, or holding position between targets
+  searching,       // flying to a search point (MIS-04)
+  range_flight,    // flying to a range viewpoint
+  camera_flight,   // flying to a camera viewpoint on its own (no face run)
+  run_approach,    // a face run: on the way to its line (entry pivot, entry leg)
+  run_line,        // a face run: on its line, within 1 m of it and heading along it
+  run_exit,        // a face run: past the line's end, on the way to the exit pivot
+  dwelling,        // at a camera viewpoint, until a frame has been taken
+  complete,        // no viewpoint left
+};
+const char* describe(ExplorerActivity a);
 
 // Outputs of one step, all bounded by the mission spec.
 struct ExplorerOutput {
@@ -154,6 +172,17 @@ struct ExplorerTuning {
   // time, the face of earlier runs flown to their end (sameFaceLine, among the last
   // kRecentRunTargets); it turns tabu instead. 0: no cap.
   std::uint32_t max_face_flights = 4;
+  // MIS-25: along a face run's face (between FaceRun::face_start_ne and face_end_ne) with the
+  // heading within inspection_heading_rad of the run's, the camera is square on the face and the
+  // surge is held to at most inspection_speed_mps: the face is imaged, and swept by the sonar,
+  // twice as densely as at the transit speed (0.4 m/s). A face's first inspection_flights
+  // flights (MIS-23 counts those flown to their end) are; later ones fly again only what the
+  // passes before missed (cells turned occupied since), at the transit speed. 0, or a speed at
+  // or above the vehicle's limit: off (the paper's flying); a negative or non-finite speed, or
+  // a heading band outside [0, pi], is refused (bad_tuning).
+  float inspection_speed_mps = 0.0f;
+  float inspection_heading_rad = degToRad(5.0f);  // the views_within_5deg band
+  std::uint32_t inspection_flights = 1;
   // Search (MIS-04): the box is tiled (tiles of search_spacing_m, at most 16 a side); a tile's
   // centre is visited only while at least search_min_unseen_fraction of the cells within
   // search_radius_m of it are still unseen (half the sonar's default range: from the centre the
@@ -215,6 +244,7 @@ struct ExplorerCounters {
   std::uint64_t run_repeats_dropped = 0;  // chosen again inside their own run's line: made tabu, not flown
   std::uint64_t face_run_resumes = 0;     // a re-plan on the run's line: the rest flown straight
   std::uint64_t face_run_extensions = 0;  // the face found longer while flown: run on to its end
+  std::uint64_t inspection_pass_steps = 0;  // steps flown along a face at the inspection speed (MIS-25)
   std::uint64_t pivot_transits = 0;       // runs entered through known pivots, not an RRT* path
   std::uint64_t fresh_returns = 0;        // close detections kept for the MIS-20 guard
   std::uint64_t fresh_return_holds = 0;   // ticks the surge was held at 0 by MIS-20
@@ -247,9 +277,12 @@ class Explorer final : public MissionCore {
   const Path& flownPath() const { return flown_path_; }  // the path LOS follows (may be empty)
   // The face run being flown or planned to (MIS-18), or nullptr.
   const FaceRun* activeFaceRun() const { return run_active_ ? &face_run_ : nullptr; }
+  // How often the active run's face was flown to its end before (MIS-23, MIS-25); 0 without one.
+  std::uint32_t activeRunEarlierFlights() const { return run_active_ ? run_earlier_flights_ : 0; }
   const OccupancyMapper& mapper() const { return mapper_; }
   const ExplorerCounters& counters() const { return counters_; }
   ExplorerPhase phase() const { return phase_; }
+  ExplorerActivity activity() const { return activity_; }  // as of the last step
   RrtStatus lastPlannerError() const { return last_planner_error_; }
   const MissionSpec& spec() const { return spec_; }
 
@@ -297,6 +330,12 @@ class Explorer final : public MissionCore {
   // straight run along the bow until aligned is not a valid motion (turn in place instead).
   // MIS-20 first: 0 while fresh close returns lie in the way of the bow.
   float guardedSurge(TimeUs now_us, const Pose2& pose, const LosOutput& lo);
+  // MIS-25: inspection_speed_mps while the vehicle flies along the face of the active run with
+  // its heading within inspection_heading_rad of the run's, on the face's first
+  // inspection_flights flights; otherwise the speed limit. O(1).
+  float passSurgeLimit(const Pose2& pose) const;
+  // What the motion of this step was (activity()). O(1).
+  ExplorerActivity classifyActivity(const Pose2& pose) const;
   // MIS-20: keeps the beam's detection when it is accepted and close. O(1).
   void noteFreshReturn(const Beam& beam);
   // MIS-20: at least fresh_return_min_count fresh returns lie in the way of the straight run of
@@ -342,6 +381,8 @@ class Explorer final : public MissionCore {
   bool replanning_ = false;         // following the old path while planning to a new target
   bool approach_leg_ = false;       // the plan aims at the approach point: append the leg
   bool run_active_ = false;         // the target is flown as face_run_ (MIS-18)
+  ExplorerActivity activity_ = ExplorerActivity::idle;
+  std::uint32_t run_earlier_flights_ = 0;  // flightsOfFace(face_run_) when it was planned (MIS-25)
   FaceRun face_run_{};
   Vec2f run_closest_ne_{0.0f, 0.0f};  // on the run, where the vehicle came closest to its viewpoint
   // Targets of the last runs flown to their end; a viewpoint within kRunRepeatRadiusM of one

@@ -247,6 +247,8 @@ FaceRunStatus planFaceRun(const Grid& grid, const RiskMap& risk, const Viewpoint
     run.exit_ne = pivot;
     run.wide_exit = true;
   }
+  run.face_start_ne = linePoint(0.0f);
+  run.face_end_ne = linePoint(length_m);
   run.heading_rad = headingOf(u_fit);
   run.face_length_m = length_m;
   run.wall_samples = fit.count;

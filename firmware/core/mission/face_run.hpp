@@ -74,6 +74,8 @@ struct FaceRun {
   Vec2f line_start_ne{0.0f, 0.0f};  // the straight pass along the face...
   Vec2f line_end_ne{0.0f, 0.0f};    // ...to here
   Vec2f exit_ne{0.0f, 0.0f};        // leave to here (a pivot, or line_end_ne)
+  Vec2f face_start_ne{0.0f, 0.0f};  // the line's points abreast of the face's two ends: between
+  Vec2f face_end_ne{0.0f, 0.0f};    // them the camera looks at the face (MIS-25's pass)
   bool wide_entry = false;          // entry_ne is a pivot out of camera range
   bool wide_exit = false;
   bool cut_start = false;           // the line begins short of its lead (cut near an obstacle)

@@ -152,9 +152,9 @@ TEST_CASE("MIS-01 a bad mission spec is refused with a reason", "[mission]") {
   REQUIRE(g_explorer.configure(spec, ge) == ExplorerError::bad_vehicle);
   REQUIRE(std::string(describe(ExplorerError::bad_sonar)).find("sonar") != std::string::npos);
   // The fresh-return guard's tuning (MIS-20), the run pivot turn (MIS-19), the range arrival's
-  // reach (MIS-21), the risk map's (MIS-24) and the viewed layer (VIEW-26): each bad field is
-  // refused, by name.
-  for (int bad = 0; bad < 15; ++bad) {
+  // reach (MIS-21), the risk map's (MIS-24), the viewed layer (VIEW-26) and the inspection pass
+  // (MIS-25): each bad field is refused, by name.
+  for (int bad = 0; bad < 19; ++bad) {
     ExplorerTuning t;
     CAPTURE(bad);
     if (bad == 0) t.fresh_return_range_m = std::nanf("");
@@ -172,6 +172,10 @@ TEST_CASE("MIS-01 a bad mission spec is refused with a reason", "[mission]") {
     if (bad == 12) t.risk.influence_m = 0.0f;
     if (bad == 13) t.view.viewed_layer_m = -1.0f;  // VIEW-26
     if (bad == 14) t.view.viewed_layer_m = 50.0f;  // beyond the camera's range
+    if (bad == 15) t.inspection_speed_mps = -0.1f;  // MIS-25
+    if (bad == 16) t.inspection_speed_mps = std::nanf("");
+    if (bad == 17) t.inspection_heading_rad = -0.1f;
+    if (bad == 18) t.inspection_heading_rad = 4.0f;
     g_explorer.setTuning(t);
     CHECK(g_explorer.configure(wallSpec(), ge) == ExplorerError::bad_tuning);
   }
@@ -181,6 +185,7 @@ TEST_CASE("MIS-01 a bad mission spec is refused with a reason", "[mission]") {
   CHECK(std::string(describe(ExplorerError::bad_tuning)).find("range arrival reach") != std::string::npos);
   CHECK(std::string(describe(ExplorerError::bad_tuning)).find("camera weight") != std::string::npos);
   CHECK(std::string(describe(ExplorerError::bad_tuning)).find("viewed layer") != std::string::npos);
+  CHECK(std::string(describe(ExplorerError::bad_tuning)).find("inspection speed") != std::string::npos);
   CHECK(g_explorer.configure(wallSpec(), ge) == ExplorerError::ok);
 }
 
@@ -450,6 +455,82 @@ TEST_CASE("MIS-18 block scene: camera targets are flown as straight runs along t
                << " extended " << c.face_run_extensions << " pivot transits " << c.pivot_transits);
   CHECK(runs_checked >= 2);
   CHECK(c.face_runs >= 2);
+}
+
+namespace {
+
+// MIS-25's condition, told from outside the explorer: one of a face's first inspection_flights
+// flights, the vehicle abreast of the face with its heading within the band of the run's.
+bool onInspectionPass(const NavState& nav, const ExplorerTuning& tuning) {
+  const FaceRun* run = g_explorer.activeFaceRun();
+  if (run == nullptr || g_explorer.activeRunEarlierFlights() >= tuning.inspection_flights) return false;
+  if (std::fabs(wrapPi(nav.yaw_rad - run->heading_rad)) > tuning.inspection_heading_rad) return false;
+  const Vec2f along = headingVector(run->heading_rad);
+  const float abreast_m = (Vec2f(nav.north_m, nav.east_m) - run->face_start_ne).dot(along);
+  return abreast_m >= 0.0f && abreast_m <= (run->face_end_ne - run->face_start_ne).dot(along);
+}
+
+struct PassFlight {
+  int pass_steps = 0;            // steps on the pass (onInspectionPass after the step)
+  float fastest_on_pass_mps = 0.0f;
+  float fastest_elsewhere_mps = 0.0f;
+};
+
+PassFlight flyBlockScene(const ExplorerTuning& tuning) {
+  BlockScene scene(tuning);
+  PassFlight f;
+  for (int k = 0; k < 4000 && scene.out.phase != ExplorerPhase::complete; ++k) {
+    scene.sense(k);
+    scene.decide(k, 100);
+    if (onInspectionPass(scene.v.nav, tuning)) {
+      ++f.pass_steps;
+      f.fastest_on_pass_mps = std::max(f.fastest_on_pass_mps, scene.out.surge_mps);
+    } else {
+      f.fastest_elsewhere_mps = std::max(f.fastest_elsewhere_mps, scene.out.surge_mps);
+    }
+    scene.move();
+  }
+  return f;
+}
+
+}  // namespace
+
+TEST_CASE("MIS-25 a face is flown at the inspection speed while the camera is square on it, transits at full speed",
+          "[mission][MIS-25]") {
+  // The block scene at 0.2 m/s on the pass (transit limit 0.4 m/s).
+  ExplorerTuning tuning;
+  tuning.inspection_speed_mps = 0.2f;
+  const PassFlight slow = flyBlockScene(tuning);
+  const std::uint64_t counted = g_explorer.counters().inspection_pass_steps;
+  INFO("pass steps " << slow.pass_steps << " counted " << counted << " fastest on pass " << slow.fastest_on_pass_mps
+                     << " elsewhere " << slow.fastest_elsewhere_mps);
+  CHECK(slow.pass_steps >= 50);  // the block's 16 m faces: tens of seconds each
+  CHECK(slow.fastest_on_pass_mps <= tuning.inspection_speed_mps + 1e-6f);
+  CHECK(slow.fastest_elsewhere_mps > tuning.inspection_speed_mps + 0.1f);  // no cap off the pass
+  CHECK(counted >= static_cast<std::uint64_t>(slow.pass_steps));  // also steps ending a run
+  CHECK(counted <= static_cast<std::uint64_t>(slow.pass_steps) + g_explorer.counters().face_runs);
+
+  // At the vehicle's own speed limit the pass is flown as fast as anything else: off.
+  ExplorerTuning off = tuning;
+  off.inspection_speed_mps = wallSpec().vehicle.max_speed_mps;
+  const PassFlight fast = flyBlockScene(off);
+  INFO("off: pass steps " << fast.pass_steps << " fastest on pass " << fast.fastest_on_pass_mps);
+  CHECK(g_explorer.counters().inspection_pass_steps == 0);
+  CHECK(fast.pass_steps > 0);
+  CHECK(fast.fastest_on_pass_mps > tuning.inspection_speed_mps + 0.1f);
+
+  // Speed 0, and no flight of a face at the inspection speed: off as well.
+  ExplorerTuning zero = tuning;
+  zero.inspection_speed_mps = 0.0f;
+  const PassFlight unset = flyBlockScene(zero);
+  CHECK(g_explorer.counters().inspection_pass_steps == 0);
+  CHECK(unset.fastest_on_pass_mps > tuning.inspection_speed_mps + 0.1f);
+  ExplorerTuning none = tuning;
+  none.inspection_flights = 0;
+  const PassFlight unslowed = flyBlockScene(none);
+  CHECK(g_explorer.counters().inspection_pass_steps == 0);
+  CHECK(unslowed.pass_steps == 0);  // onInspectionPass counts only the first flights, none here
+  CHECK(unslowed.fastest_elsewhere_mps > tuning.inspection_speed_mps + 0.1f);
 }
 
 TEST_CASE("MIS-15 a path planned while the vehicle moved is flown from where the vehicle is",

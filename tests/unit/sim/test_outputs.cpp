@@ -5,12 +5,14 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <map>
 #include <set>
 #include <unistd.h>
 #include <sstream>
 
 #include "host/sim/cli.hpp"
 #include "host/sim/figures.hpp"
+#include "host/sim/firmware_autonomy.hpp"
 #include "host/sim/scripted_autonomy.hpp"
 #include "sim_test_util.hpp"
 
@@ -133,6 +135,54 @@ TEST_CASE("SIM-13 run outputs: metrics, figures, trajectory, snapshot", "[sim][f
   CHECK(yaml.find("origin: [-20, -20, 0.0]") != std::string::npos);
   CHECK(yaml.find("frame: ned_box_x_east_y_north") != std::string::npos);
   CHECK(slurp(d / "snapshot_final.query.yaml").find("map: snapshot_final.yaml") != std::string::npos);
+}
+
+TEST_CASE("SIM-20 camera_frames.csv says what the firmware was doing at each frame", "[sim][figures][SIM-20]") {
+  const World w = builtinWorld();
+  RunOptions o;
+  o.seed = 1;
+  MissionRunner r(w, o);
+  FirmwareAutonomy fw;
+  const RunResult res = r.run(fw);
+  REQUIRE(res.metrics.end_reason == EndReason::complete);
+  const fs::path d = freshDir("activity");
+  writeRunOutputs(w, fw, res, d.string());
+  std::ifstream csv(d / "camera_frames.csv");
+  std::string line;
+  std::getline(csv, line);
+  CHECK(line.size() > 9);
+  CHECK(line.substr(line.size() - 9) == ",activity");
+  const std::set<std::string> known{"initial_scan", "holding",  "searching", "range_flight",
+                                    "camera_flight", "run_approach", "run_line", "run_exit",
+                                    "dwelling", "complete"};
+  std::map<std::string, int> on_structure;
+  std::string first;
+  std::size_t rows = 0;
+  while (std::getline(csv, line)) {
+    ++rows;
+    const std::string activity = line.substr(line.rfind(',') + 1);
+    INFO(line);
+    REQUIRE(known.count(activity) == 1);
+    if (first.empty()) first = activity;
+    // on_structure is the 7th column.
+    std::stringstream ss(line);
+    std::string field;
+    for (int c = 0; c < 7; ++c) std::getline(ss, field, ',');
+    if (field == "1") ++on_structure[activity];
+  }
+  CHECK(rows == res.frames_log.size());
+  CHECK(first == "initial_scan");
+  int total = 0;
+  for (const auto& [activity, n] : on_structure) total += n;
+  CAPTURE(on_structure["run_line"], total);
+  CHECK(on_structure["run_line"] * 2 > total);  // the camera works on the runs' lines
+
+  // A test driver does not say: the column is empty.
+  ScriptedCircuitAutonomy scripted(w);
+  MissionRunner r2(w, o);
+  const RunResult res2 = r2.run(scripted);
+  REQUIRE(!res2.frames_log.empty());
+  for (const FrameSample& f : res2.frames_log) REQUIRE(f.activity.empty());
 }
 
 TEST_CASE("SIM-13 histogram and risk pictures", "[sim][figures][SIM-13]") {
