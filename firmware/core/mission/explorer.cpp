@@ -306,9 +306,11 @@ ExplorerActivity Explorer::classifyActivity(const Pose2& pose) const {
   const float length_m = (face_run_.line_end_ne - face_run_.line_start_ne).dot(along);
   if (tau_m > length_m) return ExplorerActivity::run_exit;
   const float off_m = std::fabs(rel.x() * along.y() - rel.y() * along.x());
-  const bool along_line = std::fabs(wrapPi(pose.yaw_rad - face_run_.heading_rad)) <= tuning_.aligned_heading_rad;
-  return tau_m >= 0.0f && off_m <= 1.0f && along_line ? ExplorerActivity::run_line
-                                                     : ExplorerActivity::run_approach;
+  const bool along_line =
+      std::fabs(wrapPi(pose.yaw_rad - face_run_.heading_rad)) <= tuning_.aligned_heading_rad;
+  constexpr float kOnLineM = 1.0f;  // as resumeFaceRun's
+  return tau_m >= 0.0f && off_m <= kOnLineM && along_line ? ExplorerActivity::run_line
+                                                         : ExplorerActivity::run_approach;
 }
 
 void Explorer::viewCycle(TimeUs now_us, const Pose2& pose) {

@@ -175,11 +175,12 @@ struct ExplorerTuning {
   // MIS-25: along a face run's face (between FaceRun::face_start_ne and face_end_ne) with the
   // heading within inspection_heading_rad of the run's, the camera is square on the face and the
   // surge is held to at most inspection_speed_mps: the face is imaged, and swept by the sonar,
-  // twice as densely as at the transit speed (0.4 m/s). A face's first inspection_flights
-  // flights (MIS-23 counts those flown to their end) are; later ones fly again only what the
-  // passes before missed (cells turned occupied since), at the transit speed. 0, or a speed at
-  // or above the vehicle's limit: off (the paper's flying); a negative or non-finite speed, or
-  // a heading band outside [0, pi], is refused (bad_tuning).
+  // more densely than at the transit speed (at 0.2 m/s, twice). Only a face's first
+  // inspection_flights flights are slowed (MIS-23 counts the flights flown to their end); later
+  // ones fly again only what the passes before missed (cells turned occupied since). 0, or a
+  // speed at or above the vehicle's limit: off (the paper's flying, the default: it raises
+  // views_within_5deg only by adding square frames, host/sim/doc/monte-carlo.md); a negative or
+  // non-finite speed, or a heading band outside [0, pi], is refused (bad_tuning).
   float inspection_speed_mps = 0.0f;
   float inspection_heading_rad = degToRad(5.0f);  // the views_within_5deg band
   std::uint32_t inspection_flights = 1;
