@@ -300,17 +300,22 @@ ExplorerActivity Explorer::classifyActivity(const Pose2& pose) const {
     return target_.kind == ViewpointKind::camera ? ExplorerActivity::camera_flight
                                                  : ExplorerActivity::range_flight;
   }
-  const Vec2f along = headingVector(face_run_.heading_rad);
-  const Vec2f rel = pose.position_ne - face_run_.line_start_ne;
-  const float tau_m = rel.dot(along);
-  const float length_m = (face_run_.line_end_ne - face_run_.line_start_ne).dot(along);
-  if (tau_m > length_m) return ExplorerActivity::run_exit;
-  const float off_m = std::fabs(rel.x() * along.y() - rel.y() * along.x());
+  const RunLineCoords c = runLineCoords(pose.position_ne);
+  if (c.along_m > c.length_m) return ExplorerActivity::run_exit;
   const bool along_line =
       std::fabs(wrapPi(pose.yaw_rad - face_run_.heading_rad)) <= tuning_.aligned_heading_rad;
-  constexpr float kOnLineM = 1.0f;  // as resumeFaceRun's
-  return tau_m >= 0.0f && off_m <= kOnLineM && along_line ? ExplorerActivity::run_line
-                                                         : ExplorerActivity::run_approach;
+  return c.along_m >= 0.0f && c.off_m <= kOnRunLineM && along_line ? ExplorerActivity::run_line
+                                                                  : ExplorerActivity::run_approach;
+}
+
+Explorer::RunLineCoords Explorer::runLineCoords(const Vec2f& p_ne) const {
+  const Vec2f along = headingVector(face_run_.heading_rad);
+  const Vec2f rel = p_ne - face_run_.line_start_ne;
+  RunLineCoords c;
+  c.along_m = rel.dot(along);
+  c.length_m = (face_run_.line_end_ne - face_run_.line_start_ne).dot(along);
+  c.off_m = std::fabs(rel.x() * along.y() - rel.y() * along.x());
+  return c;
 }
 
 void Explorer::viewCycle(TimeUs now_us, const Pose2& pose) {
@@ -673,13 +678,8 @@ void Explorer::releaseTarget(TimeUs now_us) {
 
 bool Explorer::resumeFaceRun(const Vec2f& start_ne) {
   // On the line between its start and end, within a metre of it, with the rest of it free.
-  const Vec2f along = headingVector(face_run_.heading_rad);
-  const Vec2f rel = start_ne - face_run_.line_start_ne;
-  const float tau = rel.dot(along);
-  const float length_m = (face_run_.line_end_ne - face_run_.line_start_ne).dot(along);
-  const float off_m = std::fabs(rel.x() * along.y() - rel.y() * along.x());
-  constexpr float kOnLineM = 1.0f;
-  if (!(tau > 0.0f && tau < length_m && off_m <= kOnLineM) ||
+  const RunLineCoords c = runLineCoords(start_ne);
+  if (!(c.along_m > 0.0f && c.along_m < c.length_m && c.off_m <= kOnRunLineM) ||
       !risk_.motionValid(start_ne, face_run_.line_end_ne)) {
     return false;
   }

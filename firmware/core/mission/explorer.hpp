@@ -298,6 +298,16 @@ class Explorer final : public MissionCore {
   bool findValidStart(const Vec2f& near_ne, Vec2f& start_ne) const;
   // MIS-18: on a re-plan while the vehicle is on the run's line, fly the rest of it straight.
   bool resumeFaceRun(const Vec2f& start_ne);
+  // A point in the active run's line frame: along it from its start, the line's length, and the
+  // distance off it [m]. O(1).
+  struct RunLineCoords {
+    float along_m = 0.0f;
+    float length_m = 0.0f;
+    float off_m = 0.0f;
+  };
+  RunLineCoords runLineCoords(const Vec2f& p_ne) const;
+  // Within this of the run's line the vehicle is on it (resumeFaceRun, activity()) [m].
+  static constexpr float kOnRunLineM = 1.0f;
   // MIS-18: the run's face found longer on the new map: fly on to the new end.
   void extendFaceRun(const Pose2& pose);
   void rememberPivots(const FaceRun& run);
