@@ -215,6 +215,7 @@ std::string FirmwareAutonomy::diagnosticsJson() const {
                    {"face_flights_capped", e.face_flights_capped},
                    {"run_repeats_dropped", e.run_repeats_dropped},
                    {"face_run_resumes", e.face_run_resumes},
+                   {"long_way_turns", e.long_way_turns},
                    {"face_run_extensions", e.face_run_extensions},
                    {"inspection_pass_steps", e.inspection_pass_steps},
                    {"pivot_transits", e.pivot_transits},

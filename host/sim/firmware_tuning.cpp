@@ -43,6 +43,8 @@ const TuningField kFields[] = {
     UVP_REAL("aligned_heading_rad", aligned_heading_rad),
     UVP_REAL("inspection_speed_mps", inspection_speed_mps),
     UVP_REAL("inspection_heading_rad", inspection_heading_rad),
+    UVP_REAL("long_turn_max_rad", long_turn_max_rad),
+    UVP_REAL("long_turn_time_weight", long_turn_time_weight),
     UVP_REAL("fresh_return_range_m", fresh_return_range_m),
     UVP_COUNT("fresh_return_min_count", fresh_return_min_count),
     UVP_COUNT("max_face_flights", max_face_flights),

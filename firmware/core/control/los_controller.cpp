@@ -99,6 +99,8 @@ LosError LosController::follow(const Path& path, float final_heading_rad, const 
   turn_s_ = 0.0f;
   integral_ = 0.0f;
   pivot_turning_ = false;
+  following_turn_asked_ = false;
+  following_turn_sign_ = 0;
   status_ = LosStatus::following;
   return LosError::ok;
 }
@@ -166,13 +168,33 @@ std::size_t LosController::nextPivot() const {
 bool LosController::turnInPlace(float heading_rad, const Pose2& pose, float dt_s, LosOutput& out) {
   out.heading_rad = heading_rad;
   out.surge_mps = 0.0f;
+  const bool starting = turn_s_ <= 0.0f;
   turn_s_ += dt_s;
-  if (absF(wrapPi(pose.yaw_rad - heading_rad)) <= params_.heading_tolerance_rad) return true;
+  const float error_rad = wrapPi(heading_rad - pose.yaw_rad);  // + = clockwise the shorter way
+  if (absF(error_rad) <= params_.heading_tolerance_rad) return true;
+  if (starting) turn_sign_ = longerWayAdvised(pose.position_ne, pose.yaw_rad, heading_rad, error_rad);
+  leadTheLongerWay(turn_sign_, error_rad, pose.yaw_rad, out);
   if (turn_s_ > params_.final_turn_timeout_s) {
     status_ = LosStatus::failed;
     failure_ = LosFailure::turn_timeout;
   }
   return false;
+}
+
+int LosController::longerWayAdvised(const Vec2f& position_ne, float yaw_rad, float heading_rad,
+                                    float error_rad) {
+  if (advisor_ == nullptr) return 0;
+  const int longer = error_rad >= 0.0f ? -1 : 1;
+  return advisor_->preferredTurnSign(position_ne, yaw_rad, heading_rad) == longer ? longer : 0;
+}
+
+void LosController::leadTheLongerWay(int sign, float error_rad, float yaw_rad, LosOutput& out) const {
+  if (sign == 0) return;
+  // The way still to go in the turn's direction; beyond half a turn the shorter way to the
+  // heading is the other one, so the set-point leads the yaw instead.
+  float to_go_rad = static_cast<float>(sign) * error_rad;
+  if (to_go_rad < 0.0f) to_go_rad += kTwoPi;
+  if (to_go_rad > kPi) out.heading_rad = yaw_rad + static_cast<float>(sign) * kTurnLeadRad;
 }
 
 LosOutput LosController::finish(LosOutput out) {
@@ -322,6 +344,18 @@ LosOutput LosController::update(const Pose2& pose, float dt_s) {
   const float vmin = params_.min_speed_mps;
   const float err = absF(wrapPi(psi - pose.yaw_rad));
   float surge = 0.0f;
+  if (err >= params_.turn_in_place_rad) {
+    // Too far off to move: a turn in place towards the path, the way the advisor prefers.
+    const float error_rad = wrapPi(psi - pose.yaw_rad);
+    if (!following_turn_asked_) {
+      following_turn_sign_ = longerWayAdvised(p, pose.yaw_rad, psi, error_rad);
+      following_turn_asked_ = true;
+    }
+    leadTheLongerWay(following_turn_sign_, error_rad, pose.yaw_rad, out);
+  } else {
+    following_turn_asked_ = false;
+    following_turn_sign_ = 0;
+  }
   if (err < params_.turn_in_place_rad) {
     surge = vmin + (vmax - vmin) * (1.0f - err / params_.turn_in_place_rad);
     const float corner = maxCornerAhead(out.along_track_m, out.along_track_m + params_.corner_lookahead_m);

@@ -68,6 +68,20 @@ struct LosOutput {
   bool input_rejected = false;  // pose or dt not finite / dt <= 0: nothing was updated
 };
 
+// CTL-11: which way a turn in place goes. The controller alone turns the shorter way; a caller
+// that knows the surroundings (the explorer: where the camera would sweep structure obliquely)
+// may prefer the longer one. Asked once at the start of each turn in place (the final turn, a
+// pivot), never during one.
+class TurnAdvisor {
+ public:
+  // +1: turn clockwise (yaw increasing), -1: anticlockwise, 0: the shorter way. position_ne and
+  // the headings are the vehicle's at the start of the turn and the heading to turn to.
+  virtual int preferredTurnSign(const Vec2f& position_ne, float from_rad, float to_rad) = 0;
+
+ protected:
+  ~TurnAdvisor() = default;
+};
+
 class LosController {
  public:
   // Waypoints of a path (by index into Path::points_ne) to be turned at in place.
@@ -88,6 +102,12 @@ class LosController {
   LosError follow(const Path& path, float final_heading_rad, const PivotMask* pivots = nullptr);
   // Stops: status idle, zero surge.
   void stop();
+  // CTL-11: the advisor asked at the start of each turn in place (nullptr: the shorter way). Not
+  // owned; it must outlive its use here.
+  void setTurnAdvisor(TurnAdvisor* advisor) { advisor_ = advisor; }
+  // CTL-11: while turning the long way, the set-point leads the yaw by this much in the turn's
+  // direction, so an autopilot that turns the shorter way to its set-point turns this way.
+  static constexpr float kTurnLeadRad = 1.5707963f;  // 90 deg
 
   // One control step with the current pose and the time since the last step. O(points).
   LosOutput update(const Pose2& pose, float dt_s);
@@ -111,6 +131,12 @@ class LosController {
   // One tick of a turn in place towards heading_rad (the final turn, a pivot): surge 0; true
   // once within heading_tolerance_rad; past final_turn_timeout_s the path fails (turn_timeout).
   bool turnInPlace(float heading_rad, const Pose2& pose, float dt_s, LosOutput& out);
+  // CTL-11: the advisor's answer when it is the longer way round (+-1), else 0. error_rad is the
+  // shorter way's signed error (+ = clockwise).
+  int longerWayAdvised(const Vec2f& position_ne, float yaw_rad, float heading_rad, float error_rad);
+  // While more than half a turn is still to go the longer way (sign != 0), the set-point leads
+  // the yaw by kTurnLeadRad that way.
+  void leadTheLongerWay(int sign, float error_rad, float yaw_rad, LosOutput& out) const;
 
   LosParams params_{};
   StaticVector<Vec2f, config::kMaxPathPoints> points_{};
@@ -129,6 +155,12 @@ class LosController {
   float last_heading_rad_ = 0.0f;
   PivotMask pivots_{};          // by index into points_ (after merging)
   bool pivot_turning_ = false;  // stopped on a pivot, turning to the next leg
+  TurnAdvisor* advisor_ = nullptr;
+  // CTL-11: the longer way advised for the turn in place under way (+-1), or 0: the shorter way,
+  // the controller's own set-points untouched.
+  int turn_sign_ = 0;
+  int following_turn_sign_ = 0;       // the same for a turn in place while following
+  bool following_turn_asked_ = false; // that turn has begun (the advisor was asked)
 };
 
 }  // namespace uvp

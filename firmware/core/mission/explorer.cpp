@@ -49,7 +49,8 @@ const char* describe(ExplorerError e) {
              "range arrival reach must be finite and >= 0; the risk map needs 0 <= gain <= 1000, "
              "influence > 0 and 0 <= camera weight <= 100; the viewed layer distance must lie "
              "in [0, camera range]; the inspection speed must be finite and >= 0, its heading "
-             "band in [0, pi]";
+             "band in [0, pi]; the long-way turn's limit must lie in [0, 2 pi] and its time weight "
+             "be finite and >= 0";
     case ExplorerError::not_configured: return "mission not configured";
   }
   return "invalid error code";
@@ -105,7 +106,9 @@ ExplorerError Explorer::configure(const MissionSpec& spec, GridConfigError& grid
       !std::isfinite(tuning_.run_pivot_turn_rad) || tuning_.run_pivot_turn_rad < 0.0f ||
       !std::isfinite(tuning_.range_target_off_bow_rad) || tuning_.range_target_off_bow_rad < 0.0f ||
       !std::isfinite(tuning_.inspection_speed_mps) || tuning_.inspection_speed_mps < 0.0f ||
-      !(tuning_.inspection_heading_rad >= 0.0f && tuning_.inspection_heading_rad <= kPi)) {
+      !(tuning_.inspection_heading_rad >= 0.0f && tuning_.inspection_heading_rad <= kPi) ||
+      !(tuning_.long_turn_max_rad >= 0.0f && tuning_.long_turn_max_rad <= kTwoPi) ||
+      !(tuning_.long_turn_time_weight >= 0.0f && std::isfinite(tuning_.long_turn_time_weight))) {
     return ExplorerError::bad_tuning;
   }
   GridGeometry geometry;
@@ -160,6 +163,7 @@ ExplorerError Explorer::configure(const MissionSpec& spec, GridConfigError& grid
   if (risk_.setParams(risk) != RiskMapError::ok) return ExplorerError::bad_tuning;
   if (planner_.setParams(tuning_.rrt) != RrtStatus::ok) return ExplorerError::bad_vehicle;
   if (los_.setParams(los) != LosError::ok) return ExplorerError::bad_vehicle;
+  los_.setTurnAdvisor(this);
   tuning_.sector = sector;
   tuning_.view = view;
   tuning_.face_run = face_run;
@@ -688,6 +692,38 @@ bool Explorer::resumeFaceRun(const Vec2f& start_ne) {
   appendToPath(rest, face_run_.line_end_ne);
   appendToPath(rest, face_run_.exit_ne);
   return adoptStraightPath(rest);
+}
+
+int Explorer::preferredTurnSign(const Vec2f& position_ne, float from_rad, float to_rad) {
+  // Harbor's reflex corner: from the end of one quay's run to the start of the next, a quarter
+  // turn sweeps the camera through the corner across both quays, where the other way round it
+  // looks at open water between a glance at each. The shorter way is the default: it is the
+  // faster one, and the turn is in place, so either way is as safe.
+  const float shorter_rad = wrapPi(to_rad - from_rad);
+  const float longer_rad = shorter_rad >= 0.0f ? shorter_rad - kTwoPi : shorter_rad + kTwoPi;
+  if (!(std::fabs(longer_rad) <= tuning_.long_turn_max_rad)) return 0;
+  const float oblique_shorter = obliqueSweepRad(position_ne, from_rad, shorter_rad);
+  const float oblique_longer = obliqueSweepRad(position_ne, from_rad, longer_rad);
+  const float extra_rad = std::fabs(longer_rad) - std::fabs(shorter_rad);
+  if (!(oblique_longer + tuning_.long_turn_time_weight * extra_rad < oblique_shorter)) return 0;
+  ++counters_.long_way_turns;
+  return longer_rad > 0.0f ? 1 : -1;
+}
+
+float Explorer::obliqueSweepRad(const Vec2f& position_ne, float from_rad, float sweep_rad) const {
+  const float axis_rad = cameraAxisBearingRad(spec_.camera.side);
+  const std::int32_t samples =
+      static_cast<std::int32_t>(std::ceil(std::fabs(sweep_rad) / kTurnSampleRad));
+  if (samples <= 0) return 0.0f;
+  const float step_rad = sweep_rad / static_cast<float>(samples);
+  float oblique_rad = 0.0f;
+  for (std::int32_t k = 0; k < samples; ++k) {  // bound: 2 pi / kTurnSampleRad + 1
+    const float yaw_rad = from_rad + step_rad * (static_cast<float>(k) + 0.5f);
+    if (risk_.cameraAxisOblique(position_ne, yaw_rad + axis_rad, kSquareViewRad)) {
+      oblique_rad += std::fabs(step_rad);
+    }
+  }
+  return oblique_rad;
 }
 
 bool Explorer::withinRunLine(std::size_t run, const Vec2f& p_ne) const {

@@ -184,6 +184,16 @@ struct ExplorerTuning {
   float inspection_speed_mps = 0.0f;
   float inspection_heading_rad = degToRad(5.0f);  // the views_within_5deg band
   std::uint32_t inspection_flights = 1;
+  // MIS-28, off by default: a turn in place goes the longer way round when the camera then sweeps
+  // less structure obliquely (see Explorer::preferredTurnSign), if that way is at most
+  // long_turn_max_rad (0: always the shorter way; 270 deg, kLongTurnMaxRad, allows a quarter
+  // turn the other way round) and it saves more than long_turn_time_weight radians of oblique
+  // sweep per radian turned in addition (the extra turn is extra time). Off because under harsh
+  // noise the glances it no longer takes were some missions' only look at a corner: coverage fell
+  // below 0.98 in 4 of 200 single-block and harbor missions (host/sim/doc/monte-carlo.md).
+  static constexpr float kLongTurnMaxRad = 4.71238898f;
+  float long_turn_max_rad = 0.0f;
+  float long_turn_time_weight = 0.1f;
   // Search (MIS-04): the box is tiled (tiles of search_spacing_m, at most 16 a side); a tile's
   // centre is visited only while at least search_min_unseen_fraction of the cells within
   // search_radius_m of it are still unseen (half the sonar's default range: from the centre the
@@ -244,6 +254,7 @@ struct ExplorerCounters {
   std::uint64_t face_flights_capped = 0;  // camera targets made tabu: their face flown enough (MIS-23)
   std::uint64_t run_repeats_dropped = 0;  // chosen again inside their own run's line: made tabu, not flown
   std::uint64_t face_run_resumes = 0;     // a re-plan on the run's line: the rest flown straight
+  std::uint64_t long_way_turns = 0;       // MIS-28: turns in place made the longer way round
   std::uint64_t face_run_extensions = 0;  // the face found longer while flown: run on to its end
   std::uint64_t inspection_pass_steps = 0;  // steps flown along a face at the inspection speed (MIS-25)
   std::uint64_t pivot_transits = 0;       // runs entered through known pivots, not an RRT* path
@@ -255,7 +266,7 @@ struct ExplorerCounters {
 };
 
 // The real MissionCore. About 3.5 MB of state: place it in static storage.
-class Explorer final : public MissionCore {
+class Explorer final : public MissionCore, private TurnAdvisor {
  public:
   // Tuning applies at the next configure().
   void setTuning(const ExplorerTuning& tuning) { tuning_ = tuning; }
@@ -298,6 +309,18 @@ class Explorer final : public MissionCore {
   bool findValidStart(const Vec2f& near_ne, Vec2f& start_ne) const;
   // MIS-18: on a re-plan while the vehicle is on the run's line, fly the rest of it straight.
   bool resumeFaceRun(const Vec2f& start_ne);
+  // MIS-28 (TurnAdvisor, asked by the LOS at the start of each turn in place): the longer way
+  // when its sweep of the camera axis, sampled every kTurnSampleRad on the current risk map,
+  // meets structure obliquely (more than kSquareViewRad off the wall's normal) over less angle
+  // than the shorter way's, by more than long_turn_time_weight times the extra angle; 0 (the
+  // shorter way) otherwise, and always when the longer way exceeds long_turn_max_rad.
+  // O(2 pi / kTurnSampleRad x camera range / half a cell).
+  int preferredTurnSign(const Vec2f& position_ne, float from_rad, float to_rad) override;
+  // The angle of a turn from from_rad by sweep_rad (signed, + = clockwise) over which the camera
+  // axis meets structure obliquely, sampled at the middle of every kTurnSampleRad.
+  float obliqueSweepRad(const Vec2f& position_ne, float from_rad, float sweep_rad) const;
+  static constexpr float kTurnSampleRad = 0.08726646f;  // 5 deg: half a frame at 10 deg/s
+  static constexpr float kSquareViewRad = 0.08726646f;  // 5 deg: the views_within_5deg band
   // A point in the active run's line frame: along it from its start, the line's length, and the
   // distance off it [m]. O(1).
   struct RunLineCoords {

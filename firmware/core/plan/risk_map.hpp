@@ -245,6 +245,15 @@ class RiskMap {
   bool waterReachable(const Vec2f& p_ne) const;
   bool waterReachableKnown() const { return ready_ && water_reach_revision_ == revision_; }
 
+  // PLAN-25: whether the camera at p_ne, its axis along axis_rad (clockwise from north), meets an
+  // obstacle cell within camera_range_m more than square_rad off the wall's normal there. The
+  // normal is the distance field's gradient kWallNormalProbeM in front of the hit (nearer, the
+  // interpolation mixes in the obstacle cells' own centres); no gradient (a ridge between two
+  // walls) reads oblique. False before a refresh, beyond range, for non-finite input. O(range /
+  // half a cell).
+  bool cameraAxisOblique(const Vec2f& p_ne, float axis_rad, float square_rad) const;
+  static constexpr float kWallNormalProbeM = 1.0f;
+
   // Obstacle mask as the last refresh saw it (out-of-bounds reads false).
   bool obstacleAt(const CellCoord& c) const {
     return geometry_.inBounds(c) && obstacle_[static_cast<std::size_t>(geometry_.indexOf(c))] != 0;

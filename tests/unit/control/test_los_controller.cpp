@@ -318,3 +318,92 @@ TEST_CASE("CTL-08 update does not allocate", "[control][los][CTL-08][alloc]") {
   });
   REQUIRE(sink > 0.0f);
 }
+
+namespace {
+// Answers every turn with `sign` and counts the questions.
+struct FixedAdvisor final : uvp::TurnAdvisor {
+  int sign = 0;
+  int asked = 0;
+  int preferredTurnSign(const Vec2f&, float, float) override {
+    ++asked;
+    return sign;
+  }
+};
+
+// Flies `path` to `final_heading` from start_yaw with `advisor` (nullptr: none); reports how far
+// the vehicle turned each way, unwrapped (a turn through the stern goes past 180 deg).
+struct TurnTrace {
+  LosStatus status = LosStatus::idle;
+  float max_yaw_deg = 0.0f;  // most clockwise from start_yaw
+  float min_yaw_deg = 0.0f;  // most anticlockwise
+};
+TurnTrace flyTurn(uvp::TurnAdvisor* advisor, const Path& path, float final_heading, float start_yaw) {
+  LosController los;
+  REQUIRE(los.setParams(LosParams{}) == LosError::ok);
+  los.setTurnAdvisor(advisor);
+  REQUIRE(los.follow(path, final_heading) == LosError::ok);
+  Vehicle v;
+  v.pose.position_ne = path.points_ne[0];
+  v.pose.yaw_rad = start_yaw;
+  TurnTrace t;
+  float turned_deg = 0.0f;
+  const float dt = 0.1f;
+  for (float time = 0.0f; time < 200.0f; time += dt) {
+    const LosOutput out = los.update(v.pose, dt);
+    t.status = out.status;
+    if (out.status == LosStatus::reached || out.status == LosStatus::failed) break;
+    const float before = v.pose.yaw_rad;
+    v.step(out, dt);
+    turned_deg += uvp::radToDeg(uvp::wrapPi(v.pose.yaw_rad - before));
+    t.max_yaw_deg = std::fmax(t.max_yaw_deg, turned_deg);
+    t.min_yaw_deg = std::fmin(t.min_yaw_deg, turned_deg);
+  }
+  return t;
+}
+}  // namespace
+
+TEST_CASE("CTL-11 a turn in place goes the way the advisor prefers, asked once per turn",
+          "[control][los][CTL-11]") {
+  // Final turn: on the end of the path, from heading 0 to 90 deg (shorter: clockwise).
+  Path end;
+  REQUIRE(end.points_ne.push_back(Vec2f(0, 0)));
+  FixedAdvisor longer;
+  longer.sign = -1;
+  const TurnTrace a = flyTurn(&longer, end, degToRad(90.0f), 0.0f);
+  CAPTURE(a.min_yaw_deg, a.max_yaw_deg);
+  CHECK(a.status == LosStatus::reached);
+  CHECK(a.min_yaw_deg < -170.0f);  // anticlockwise through the stern, 270 deg
+  CHECK(longer.asked == 1);
+  // No advisor, an advisor with no preference, one that prefers the shorter way: clockwise.
+  FixedAdvisor none;
+  FixedAdvisor shorter;
+  shorter.sign = 1;
+  for (uvp::TurnAdvisor* adv : {static_cast<uvp::TurnAdvisor*>(nullptr), static_cast<uvp::TurnAdvisor*>(&none),
+                                static_cast<uvp::TurnAdvisor*>(&shorter)}) {
+    const TurnTrace b = flyTurn(adv, end, degToRad(90.0f), 0.0f);
+    CAPTURE(b.min_yaw_deg, b.max_yaw_deg);
+    CHECK(b.status == LosStatus::reached);
+    CHECK(b.min_yaw_deg > -1.0f);
+    CHECK(b.max_yaw_deg < 91.0f);
+  }
+  CHECK(none.asked == 1);
+  // A value other than +-1 is no preference.
+  FixedAdvisor odd;
+  odd.sign = 7;
+  CHECK(flyTurn(&odd, end, degToRad(90.0f), 0.0f).min_yaw_deg > -1.0f);
+
+  // Following: the path lies 135 deg anticlockwise of the bow (shorter: anticlockwise), too far
+  // off to move; the advisor's clockwise turn goes round through the stern and the path is flown.
+  const Path behind = straight(Vec2f(0, 0), uvp::headingVector(degToRad(-135.0f)) * 20.0f);
+  FixedAdvisor clockwise;
+  clockwise.sign = 1;
+  const TurnTrace c = flyTurn(&clockwise, behind, std::nanf(""), 0.0f);
+  CAPTURE(c.min_yaw_deg, c.max_yaw_deg);
+  CHECK(c.status == LosStatus::reached);
+  CHECK(c.max_yaw_deg > 170.0f);
+  CHECK(c.min_yaw_deg > -1.0f);
+  CHECK(clockwise.asked >= 1);
+  const TurnTrace d = flyTurn(nullptr, behind, std::nanf(""), 0.0f);
+  CHECK(d.status == LosStatus::reached);
+  CHECK(d.max_yaw_deg < 1.0f);
+}

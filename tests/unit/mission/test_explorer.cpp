@@ -153,8 +153,8 @@ TEST_CASE("MIS-01 a bad mission spec is refused with a reason", "[mission]") {
   REQUIRE(std::string(describe(ExplorerError::bad_sonar)).find("sonar") != std::string::npos);
   // The fresh-return guard's tuning (MIS-20), the run pivot turn (MIS-19), the range arrival's
   // reach (MIS-21), the risk map's (MIS-24), the viewed layer (VIEW-26) and the inspection pass
-  // (MIS-25): each bad field is refused, by name.
-  for (int bad = 0; bad < 19; ++bad) {
+  // (MIS-25), the turns in place (MIS-28): each bad field is refused, by name.
+  for (int bad = 0; bad < 23; ++bad) {
     ExplorerTuning t;
     CAPTURE(bad);
     if (bad == 0) t.fresh_return_range_m = std::nanf("");
@@ -176,6 +176,10 @@ TEST_CASE("MIS-01 a bad mission spec is refused with a reason", "[mission]") {
     if (bad == 16) t.inspection_speed_mps = std::nanf("");
     if (bad == 17) t.inspection_heading_rad = -0.1f;
     if (bad == 18) t.inspection_heading_rad = 4.0f;
+    if (bad == 19) t.long_turn_max_rad = -0.1f;  // MIS-28
+    if (bad == 20) t.long_turn_max_rad = 7.0f;   // more than a full turn
+    if (bad == 21) t.long_turn_time_weight = -1.0f;
+    if (bad == 22) t.long_turn_time_weight = INFINITY;
     g_explorer.setTuning(t);
     CHECK(g_explorer.configure(wallSpec(), ge) == ExplorerError::bad_tuning);
   }
@@ -186,6 +190,7 @@ TEST_CASE("MIS-01 a bad mission spec is refused with a reason", "[mission]") {
   CHECK(std::string(describe(ExplorerError::bad_tuning)).find("camera weight") != std::string::npos);
   CHECK(std::string(describe(ExplorerError::bad_tuning)).find("viewed layer") != std::string::npos);
   CHECK(std::string(describe(ExplorerError::bad_tuning)).find("inspection speed") != std::string::npos);
+  CHECK(std::string(describe(ExplorerError::bad_tuning)).find("long-way turn") != std::string::npos);
   CHECK(g_explorer.configure(wallSpec(), ge) == ExplorerError::ok);
 }
 

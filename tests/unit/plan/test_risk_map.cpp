@@ -708,3 +708,33 @@ TEST_CASE("PLAN-20 water reachability at full capacity allocates nothing", "[pla
   REQUIRE(g_risk.waterReachable(Vec2f(199, 199)));
   REQUIRE_FALSE(g_risk.waterReachable(Vec2f(55, 80)));
 }
+
+TEST_CASE("PLAN-25 the camera axis meets a wall obliquely, squarely, or not within range",
+          "[plan][risk][PLAN-25]") {
+  // A wall east [9.5, 10.5] along the whole box; the camera 2.5 m west of its face.
+  REQUIRE(makeBox(g_grid, Vec2f(0, 0), Vec2f(20, 20), 0.5f));
+  fillRect(g_grid, Vec2f(0, 9.6f), Vec2f(20, 10.4f), CellLabel::occupied);
+  RiskParams p;
+  p.camera_range_m = 5.0f;
+  REQUIRE(g_risk.setParams(p) == RiskMapError::ok);
+  REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+  const Vec2f cam(10.0f, 7.0f);
+  const float square = uvp::degToRad(5.0f);
+  const float east = uvp::degToRad(90.0f);
+  CHECK_FALSE(g_risk.cameraAxisOblique(cam, east, square));                          // square on
+  CHECK_FALSE(g_risk.cameraAxisOblique(cam, east - uvp::degToRad(3.0f), square));   // within the band
+  CHECK(g_risk.cameraAxisOblique(cam, east - uvp::degToRad(30.0f), square));        // 2.9 m, 30 deg off
+  CHECK(g_risk.cameraAxisOblique(cam, east + uvp::degToRad(45.0f), square));        // either side
+  CHECK_FALSE(g_risk.cameraAxisOblique(cam, east - uvp::degToRad(70.0f), square));  // 7.3 m: beyond range
+  CHECK_FALSE(g_risk.cameraAxisOblique(cam, -east, square));                        // open water
+  // A wider band takes 30 deg as square; a shorter range puts the wall out of it.
+  CHECK_FALSE(g_risk.cameraAxisOblique(cam, east - uvp::degToRad(30.0f), uvp::degToRad(35.0f)));
+  p.camera_range_m = 2.0f;
+  REQUIRE(g_risk.setParams(p) == RiskMapError::ok);
+  CHECK_FALSE(g_risk.cameraAxisOblique(cam, east - uvp::degToRad(30.0f), square));
+  // Defined answers: non-finite input, and a map never refreshed.
+  CHECK_FALSE(g_risk.cameraAxisOblique(Vec2f(NAN, 7.0f), east, square));
+  CHECK_FALSE(g_risk.cameraAxisOblique(cam, INFINITY, square));
+  static RiskMap fresh;  // static storage, as on the vehicle
+  CHECK_FALSE(fresh.cameraAxisOblique(cam, east - uvp::degToRad(30.0f), square));
+}

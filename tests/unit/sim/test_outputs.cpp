@@ -286,3 +286,40 @@ TEST_CASE("SIM-15 campaign writes a summary and a histogram", "[sim][cli][SIM-15
   CHECK(fs::exists(d / "seed-2" / "metrics.json"));
   CHECK(fs::exists(d / "seed-4" / "metrics.json"));
 }
+
+TEST_CASE("MIS-28 harbor: turns in place go the way the camera sweeps less of the quays obliquely",
+          "[sim][mission][MIS-28]") {
+  // The reflex corner of harbor seed 1: each pass from one quay's run to the next turns in place
+  // there. Oblique frames on structure taken turning in place (below 0.1 m/s, turning faster
+  // than 5 deg/s), with the choice on (up to kLongTurnMaxRad) and off (0, the default).
+  const World w = loadWorldFile(test::worldsDir() + "/harbor.yaml");
+  auto fly = [&](float long_turn_max_rad, int& oblique_turning, std::uint64_t& long_way_turns) {
+    uvp::ExplorerTuning t;
+    t.long_turn_max_rad = long_turn_max_rad;
+    FirmwareAutonomy fw(t, {});
+    RunOptions o;
+    o.seed = 1;
+    MissionRunner r(w, o);
+    const RunResult res = r.run(fw);
+    REQUIRE(res.metrics.end_reason == EndReason::complete);
+    CHECK(res.metrics.collisions == 0);
+    CHECK(res.metrics.coverage >= 0.98);
+    oblique_turning = 0;
+    for (const FrameSample& f : res.frames_log) {
+      if (f.on_structure && f.axis_angle_deg > 5.0 && f.surge_mps < 0.1 &&
+          std::fabs(f.yaw_rate_rad_s) > 5.0 * M_PI / 180.0) {
+        ++oblique_turning;
+      }
+    }
+    long_way_turns = nlohmann::json::parse(fw.diagnosticsJson())["explorer"]["long_way_turns"].get<std::uint64_t>();
+  };
+  int oblique_on = 0, oblique_off = 0;
+  std::uint64_t long_on = 0, long_off = 0;
+  fly(uvp::ExplorerTuning::kLongTurnMaxRad, oblique_on, long_on);
+  fly(uvp::ExplorerTuning{}.long_turn_max_rad, oblique_off, long_off);
+  CHECK(uvp::ExplorerTuning{}.long_turn_max_rad == 0.0f);  // off by default
+  CAPTURE(oblique_on, oblique_off, long_on);
+  CHECK(long_on > 0);
+  CHECK(long_off == 0);
+  CHECK(oblique_on < oblique_off);
+}
