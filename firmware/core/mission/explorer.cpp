@@ -702,15 +702,22 @@ int Explorer::preferredTurnSign(const Vec2f& position_ne, float from_rad, float 
   const float shorter_rad = wrapPi(to_rad - from_rad);
   const float longer_rad = shorter_rad >= 0.0f ? shorter_rad - kTwoPi : shorter_rad + kTwoPi;
   if (!(std::fabs(longer_rad) <= tuning_.long_turn_max_rad)) return 0;
-  const float oblique_shorter = obliqueSweepRad(position_ne, from_rad, shorter_rad);
-  const float oblique_longer = obliqueSweepRad(position_ne, from_rad, longer_rad);
+  float new_shorter = 0.0f;
+  float new_longer = 0.0f;
+  const float oblique_shorter = obliqueSweepRad(position_ne, from_rad, shorter_rad, new_shorter);
+  const float oblique_longer = obliqueSweepRad(position_ne, from_rad, longer_rad, new_longer);
+  // A glance the shorter way at a cell not yet viewed may be the only one it gets (under drift,
+  // a corner's last metre): the longer way must glance at as much that is new.
+  if (tuning_.long_turn_keeps_new_views && new_shorter > new_longer) return 0;
   const float extra_rad = std::fabs(longer_rad) - std::fabs(shorter_rad);
   if (!(oblique_longer + tuning_.long_turn_time_weight * extra_rad < oblique_shorter)) return 0;
   ++counters_.long_way_turns;
   return longer_rad > 0.0f ? 1 : -1;
 }
 
-float Explorer::obliqueSweepRad(const Vec2f& position_ne, float from_rad, float sweep_rad) const {
+float Explorer::obliqueSweepRad(const Vec2f& position_ne, float from_rad, float sweep_rad,
+                                float& unviewed_rad) const {
+  unviewed_rad = 0.0f;
   const float axis_rad = cameraAxisBearingRad(spec_.camera.side);
   const std::int32_t samples =
       static_cast<std::int32_t>(std::ceil(std::fabs(sweep_rad) / kTurnSampleRad));
@@ -719,8 +726,11 @@ float Explorer::obliqueSweepRad(const Vec2f& position_ne, float from_rad, float 
   float oblique_rad = 0.0f;
   for (std::int32_t k = 0; k < samples; ++k) {  // bound: 2 pi / kTurnSampleRad + 1
     const float yaw_rad = from_rad + step_rad * (static_cast<float>(k) + 0.5f);
-    if (risk_.cameraAxisOblique(position_ne, yaw_rad + axis_rad, kSquareViewRad)) {
-      oblique_rad += std::fabs(step_rad);
+    CellCoord hit{};
+    const RiskMap::AxisHit h = risk_.cameraAxisHit(position_ne, yaw_rad + axis_rad, kSquareViewRad, &hit);
+    if (h == RiskMap::AxisHit::oblique) oblique_rad += std::fabs(step_rad);
+    if (h != RiskMap::AxisHit::none && grid_.label(hit) == CellLabel::occupied) {
+      unviewed_rad += std::fabs(step_rad);
     }
   }
   return oblique_rad;

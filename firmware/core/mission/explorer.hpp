@@ -194,6 +194,9 @@ struct ExplorerTuning {
   static constexpr float kLongTurnMaxRad = 4.71238898f;
   float long_turn_max_rad = 0.0f;
   float long_turn_time_weight = 0.1f;
+  // ...and never when the shorter way would glance at more cells the camera has not marked viewed
+  // than the longer way (false: the glances are not weighed; measured, it costs harsh coverage).
+  bool long_turn_keeps_new_views = true;
   // Search (MIS-04): the box is tiled (tiles of search_spacing_m, at most 16 a side); a tile's
   // centre is visited only while at least search_min_unseen_fraction of the cells within
   // search_radius_m of it are still unseen (half the sonar's default range: from the centre the
@@ -317,8 +320,10 @@ class Explorer final : public MissionCore, private TurnAdvisor {
   // O(2 pi / kTurnSampleRad x camera range / half a cell).
   int preferredTurnSign(const Vec2f& position_ne, float from_rad, float to_rad) override;
   // The angle of a turn from from_rad by sweep_rad (signed, + = clockwise) over which the camera
-  // axis meets structure obliquely, sampled at the middle of every kTurnSampleRad.
-  float obliqueSweepRad(const Vec2f& position_ne, float from_rad, float sweep_rad) const;
+  // axis meets structure obliquely, sampled at the middle of every kTurnSampleRad; unviewed_rad:
+  // the angle over which it meets an occupied cell the camera has not marked viewed.
+  float obliqueSweepRad(const Vec2f& position_ne, float from_rad, float sweep_rad,
+                        float& unviewed_rad) const;
   static constexpr float kTurnSampleRad = 0.08726646f;  // 5 deg: half a frame at 10 deg/s
   static constexpr float kSquareViewRad = 0.08726646f;  // 5 deg: the views_within_5deg band
   // A point in the active run's line frame: along it from its start, the line's length, and the

@@ -606,8 +606,11 @@ float RiskMap::cameraExposureCost(const Vec2f& a_ne, const Vec2f& b_ne) const {
   return params_.camera_weight * len * (static_cast<float>(exposed) / static_cast<float>(n));
 }
 
-bool RiskMap::cameraAxisOblique(const Vec2f& p_ne, float axis_rad, float square_rad) const {
-  if (!ready_ || !isFinite(p_ne) || !std::isfinite(axis_rad) || !std::isfinite(square_rad)) return false;
+RiskMap::AxisHit RiskMap::cameraAxisHit(const Vec2f& p_ne, float axis_rad, float square_rad,
+                                         CellCoord* hit_cell) const {
+  if (!ready_ || !isFinite(p_ne) || !std::isfinite(axis_rad) || !std::isfinite(square_rad)) {
+    return AxisHit::none;
+  }
   const float res = geometry_.resolution_m;
   const Vec2f axis_ne(std::cos(axis_rad), std::sin(axis_rad));
   const float step_m = 0.5f * res;
@@ -616,18 +619,19 @@ bool RiskMap::cameraAxisOblique(const Vec2f& p_ne, float axis_rad, float square_
   for (std::int32_t j = 1; j <= steps; ++j) {  // bound: range / half a cell
     const float hit_m = step_m * static_cast<float>(j);
     const CellCoord c = geometry_.cellOf(p_ne + axis_ne * hit_m);
-    if (!geometry_.inBounds(c)) return false;
+    if (!geometry_.inBounds(c)) return AxisHit::none;
     if (!obstacleAt(c)) continue;
+    if (hit_cell != nullptr) *hit_cell = c;
     const Vec2f q = p_ne + axis_ne * std::max(0.0f, hit_m - kWallNormalProbeM);
     const float h = 0.5f * res;
     const Vec2f gradient(clearanceM(q + Vec2f(h, 0.0f)) - clearanceM(q - Vec2f(h, 0.0f)),
                          clearanceM(q + Vec2f(0.0f, h)) - clearanceM(q - Vec2f(0.0f, h)));
     const float g = gradient.norm();
-    if (!(g > 1.0e-6f)) return true;
+    if (!(g > 1.0e-6f)) return AxisHit::oblique;
     // The gradient points away from the wall, back along the axis when the view is square.
-    return -axis_ne.dot(gradient) / g < std::cos(square_rad);
+    return -axis_ne.dot(gradient) / g < std::cos(square_rad) ? AxisHit::oblique : AxisHit::square;
   }
-  return false;
+  return AxisHit::none;
 }
 
 void RiskMap::beginSegment(SegmentIntegral& s, const Vec2f& a_ne, const Vec2f& b_ne,

@@ -251,7 +251,13 @@ class RiskMap {
   // interpolation mixes in the obstacle cells' own centres); no gradient (a ridge between two
   // walls) reads oblique. False before a refresh, beyond range, for non-finite input. O(range /
   // half a cell).
-  bool cameraAxisOblique(const Vec2f& p_ne, float axis_rad, float square_rad) const;
+  bool cameraAxisOblique(const Vec2f& p_ne, float axis_rad, float square_rad) const {
+    return cameraAxisHit(p_ne, axis_rad, square_rad, nullptr) == AxisHit::oblique;
+  }
+  enum class AxisHit : std::uint8_t { none = 0, square, oblique };
+  // The same, telling a square hit from no hit, and the obstacle cell met (when not none and
+  // hit_cell is not null).
+  AxisHit cameraAxisHit(const Vec2f& p_ne, float axis_rad, float square_rad, CellCoord* hit_cell) const;
   static constexpr float kWallNormalProbeM = 1.0f;
 
   // Obstacle mask as the last refresh saw it (out-of-bounds reads false).

@@ -727,6 +727,13 @@ TEST_CASE("PLAN-25 the camera axis meets a wall obliquely, squarely, or not with
   CHECK(g_risk.cameraAxisOblique(cam, east + uvp::degToRad(45.0f), square));        // either side
   CHECK_FALSE(g_risk.cameraAxisOblique(cam, east - uvp::degToRad(70.0f), square));  // 7.3 m: beyond range
   CHECK_FALSE(g_risk.cameraAxisOblique(cam, -east, square));                        // open water
+  // cameraAxisHit tells a square hit from none, and names the wall cell met.
+  CellCoord hit{-1, -1};
+  CHECK(g_risk.cameraAxisHit(cam, east, square, &hit) == RiskMap::AxisHit::square);
+  CHECK(hit.north == g_grid.geometry().cellOf(Vec2f(10.0f, 9.75f)).north);
+  CHECK(hit.east == g_grid.geometry().cellOf(Vec2f(10.0f, 9.75f)).east);
+  CHECK(g_risk.cameraAxisHit(cam, east - uvp::degToRad(30.0f), square, nullptr) == RiskMap::AxisHit::oblique);
+  CHECK(g_risk.cameraAxisHit(cam, -east, square, &hit) == RiskMap::AxisHit::none);
   // A wider band takes 30 deg as square; a shorter range puts the wall out of it.
   CHECK_FALSE(g_risk.cameraAxisOblique(cam, east - uvp::degToRad(30.0f), uvp::degToRad(35.0f)));
   p.camera_range_m = 2.0f;

@@ -291,11 +291,17 @@ TEST_CASE("MIS-28 harbor: turns in place go the way the camera sweeps less of th
           "[sim][mission][MIS-28]") {
   // The reflex corner of harbor seed 1: each pass from one quay's run to the next turns in place
   // there. Oblique frames on structure taken turning in place (below 0.1 m/s, turning faster
-  // than 5 deg/s), with the choice on (up to kLongTurnMaxRad) and off (0, the default).
+  // than 5 deg/s): off (the default), on (up to kLongTurnMaxRad), and on without weighing the
+  // glances at cells not yet viewed.
   const World w = loadWorldFile(test::worldsDir() + "/harbor.yaml");
-  auto fly = [&](float long_turn_max_rad, int& oblique_turning, std::uint64_t& long_way_turns) {
+  struct Flight {
+    int oblique_turning = 0;
+    std::uint64_t long_way_turns = 0;
+  };
+  auto fly = [&](float long_turn_max_rad, bool keeps_new_views) {
     uvp::ExplorerTuning t;
     t.long_turn_max_rad = long_turn_max_rad;
+    t.long_turn_keeps_new_views = keeps_new_views;
     FirmwareAutonomy fw(t, {});
     RunOptions o;
     o.seed = 1;
@@ -304,22 +310,27 @@ TEST_CASE("MIS-28 harbor: turns in place go the way the camera sweeps less of th
     REQUIRE(res.metrics.end_reason == EndReason::complete);
     CHECK(res.metrics.collisions == 0);
     CHECK(res.metrics.coverage >= 0.98);
-    oblique_turning = 0;
-    for (const FrameSample& f : res.frames_log) {
-      if (f.on_structure && f.axis_angle_deg > 5.0 && f.surge_mps < 0.1 &&
-          std::fabs(f.yaw_rate_rad_s) > 5.0 * M_PI / 180.0) {
-        ++oblique_turning;
+    Flight f;
+    for (const FrameSample& s : res.frames_log) {
+      if (s.on_structure && s.axis_angle_deg > 5.0 && s.surge_mps < 0.1 &&
+          std::fabs(s.yaw_rate_rad_s) > 5.0 * M_PI / 180.0) {
+        ++f.oblique_turning;
       }
     }
-    long_way_turns = nlohmann::json::parse(fw.diagnosticsJson())["explorer"]["long_way_turns"].get<std::uint64_t>();
+    f.long_way_turns =
+        nlohmann::json::parse(fw.diagnosticsJson())["explorer"]["long_way_turns"].get<std::uint64_t>();
+    return f;
   };
-  int oblique_on = 0, oblique_off = 0;
-  std::uint64_t long_on = 0, long_off = 0;
-  fly(uvp::ExplorerTuning::kLongTurnMaxRad, oblique_on, long_on);
-  fly(uvp::ExplorerTuning{}.long_turn_max_rad, oblique_off, long_off);
   CHECK(uvp::ExplorerTuning{}.long_turn_max_rad == 0.0f);  // off by default
-  CAPTURE(oblique_on, oblique_off, long_on);
-  CHECK(long_on > 0);
-  CHECK(long_off == 0);
-  CHECK(oblique_on < oblique_off);
+  const Flight off = fly(uvp::ExplorerTuning{}.long_turn_max_rad, true);
+  const Flight on = fly(uvp::ExplorerTuning::kLongTurnMaxRad, true);
+  const Flight unweighed = fly(uvp::ExplorerTuning::kLongTurnMaxRad, false);
+  CAPTURE(off.oblique_turning, on.oblique_turning, unweighed.oblique_turning, on.long_way_turns,
+          unweighed.long_way_turns);
+  CHECK(off.long_way_turns == 0);
+  CHECK(on.long_way_turns > 0);
+  CHECK(on.oblique_turning < off.oblique_turning);
+  // Unweighed, the turns that glance at what is not yet viewed go the longer way too.
+  CHECK(unweighed.long_way_turns > on.long_way_turns);
+  CHECK(unweighed.oblique_turning < on.oblique_turning);
 }
