@@ -188,14 +188,16 @@ struct ExplorerTuning {
   // less structure obliquely (see Explorer::preferredTurnSign), if that way is at most
   // long_turn_max_rad (0: always the shorter way; 270 deg, kLongTurnMaxRad, allows a quarter
   // turn the other way round) and it saves more than long_turn_time_weight radians of oblique
-  // sweep per radian turned in addition (the extra turn is extra time). Off because under harsh
-  // noise the glances it no longer takes were some missions' only look at a corner: coverage fell
-  // below 0.98 in 4 of 200 single-block and harbor missions (host/sim/doc/monte-carlo.md).
+  // sweep per radian turned in addition (the extra turn is extra time). Off because, with the
+  // glances weighed (below), it adds little by default (harbor +0.007) and harsh blocks4's
+  // longest missions run into the time limit (3 against 1 of 100; host/sim/doc/monte-carlo.md).
   static constexpr float kLongTurnMaxRad = 4.71238898f;
   float long_turn_max_rad = 0.0f;
   float long_turn_time_weight = 0.1f;
   // ...and never when the shorter way would glance at more cells the camera has not marked viewed
-  // than the longer way (false: the glances are not weighed; measured, it costs harsh coverage).
+  // than the longer way. False, the glances not weighed: harbor +0.026 by default, but under
+  // harsh noise they were some missions' only look at a corner (4 of 200 single-block and harbor
+  // missions ended below 0.98 coverage).
   bool long_turn_keeps_new_views = true;
   // Search (MIS-04): the box is tiled (tiles of search_spacing_m, at most 16 a side); a tile's
   // centre is visited only while at least search_min_unseen_fraction of the cells within
@@ -315,8 +317,9 @@ class Explorer final : public MissionCore, private TurnAdvisor {
   // MIS-28 (TurnAdvisor, asked by the LOS at the start of each turn in place): the longer way
   // when its sweep of the camera axis, sampled every kTurnSampleRad on the current risk map,
   // meets structure obliquely (more than kSquareViewRad off the wall's normal) over less angle
-  // than the shorter way's, by more than long_turn_time_weight times the extra angle; 0 (the
-  // shorter way) otherwise, and always when the longer way exceeds long_turn_max_rad.
+  // than the shorter way's, by more than long_turn_time_weight times the extra angle, and (with
+  // long_turn_keeps_new_views) meets unviewed cells over no less angle; 0 (the shorter way)
+  // otherwise, and always when the longer way exceeds long_turn_max_rad.
   // O(2 pi / kTurnSampleRad x camera range / half a cell).
   int preferredTurnSign(const Vec2f& position_ne, float from_rad, float to_rad) override;
   // The angle of a turn from from_rad by sweep_rad (signed, + = clockwise) over which the camera
