@@ -342,11 +342,11 @@ LosOutput LosController::update(const Pose2& pose, float dt_s) {
   // Surge: the tightest of the limits for heading error, corners ahead and the end.
   const float vmax = params_.max_speed_mps;
   const float vmin = params_.min_speed_mps;
-  const float err = absF(wrapPi(psi - pose.yaw_rad));
+  const float error_rad = wrapPi(psi - pose.yaw_rad);  // + = clockwise the shorter way
+  const float err = absF(error_rad);
   float surge = 0.0f;
   if (err >= params_.turn_in_place_rad) {
     // Too far off to move: a turn in place towards the path, the way the advisor prefers.
-    const float error_rad = wrapPi(psi - pose.yaw_rad);
     if (!following_turn_asked_) {
       following_turn_sign_ = longerWayAdvised(p, pose.yaw_rad, psi, error_rad);
       following_turn_asked_ = true;
@@ -355,8 +355,6 @@ LosOutput LosController::update(const Pose2& pose, float dt_s) {
   } else {
     following_turn_asked_ = false;
     following_turn_sign_ = 0;
-  }
-  if (err < params_.turn_in_place_rad) {
     surge = vmin + (vmax - vmin) * (1.0f - err / params_.turn_in_place_rad);
     const float corner = maxCornerAhead(out.along_track_m, out.along_track_m + params_.corner_lookahead_m);
     const float corner_cap =

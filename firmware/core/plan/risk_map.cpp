@@ -577,33 +577,47 @@ float RiskMap::cameraExposureCost(const Vec2f& a_ne, const Vec2f& b_ne) const {
   const float res = geometry_.resolution_m;
   const float axis_rad = headingOf(ab) + params_.camera_axis_rad;
   const Vec2f axis_ne(std::cos(axis_rad), std::sin(axis_rad));
-  const float step_m = 0.5f * res;
   // Bounds: at most kMaxCostSamples sub-segments, each marched over range / step points.
   // Clamped as a float: a finite but huge length must not overflow the conversion.
   const std::int32_t n = static_cast<std::int32_t>(
       std::min(std::ceil(len / res), static_cast<float>(kMaxCostSamples)));
-  // A ray leaves the box within its diagonal: that also keeps the step count an int32_t for any
-  // accepted range.
-  const float reach_m = std::min(params_.camera_range_m, geometry_.sizeM().norm() + res);
-  const std::int32_t steps = static_cast<std::int32_t>(reach_m / step_m);
+  const float reach_m = cameraReachM();
   std::int32_t exposed = 0;
   for (std::int32_t k = 0; k < n; ++k) {
     const Vec2f p = a_ne + ab * ((static_cast<float>(k) + 0.5f) / static_cast<float>(n));
-    // clearanceM is within one cell of the true distance: beyond range + one cell nothing the
-    // axis could meet lies within range, and no obstacle lies nearer than clearance - one cell.
-    const float clear_m = clearanceM(p);
-    if (clear_m > reach_m + res) continue;
-    const std::int32_t first = std::max<std::int32_t>(1, static_cast<std::int32_t>((clear_m - res) / step_m));
-    for (std::int32_t j = first; j <= steps; ++j) {
-      const CellCoord c = geometry_.cellOf(p + axis_ne * (step_m * static_cast<float>(j)));
-      if (!geometry_.inBounds(c)) break;
-      if (obstacleAt(c)) {
-        ++exposed;
-        break;
-      }
-    }
+    float hit_m = 0.0f;
+    CellCoord hit{};
+    if (firstObstacleOnAxis(p, axis_ne, reach_m, hit_m, hit)) ++exposed;
   }
   return params_.camera_weight * len * (static_cast<float>(exposed) / static_cast<float>(n));
+}
+
+float RiskMap::cameraReachM() const {
+  // A ray leaves the box within its diagonal: that also keeps the step count an int32_t for any
+  // accepted range.
+  return std::min(params_.camera_range_m, geometry_.sizeM().norm() + geometry_.resolution_m);
+}
+
+bool RiskMap::firstObstacleOnAxis(const Vec2f& p_ne, const Vec2f& axis_ne, float reach_m,
+                                  float& hit_m, CellCoord& hit_cell) const {
+  const float res = geometry_.resolution_m;
+  const float step_m = 0.5f * res;
+  // clearanceM is within one cell of the true distance: beyond range + one cell nothing the
+  // axis could meet lies within range, and no obstacle lies nearer than clearance - one cell.
+  const float clear_m = clearanceM(p_ne);
+  if (clear_m > reach_m + res) return false;
+  const std::int32_t steps = static_cast<std::int32_t>(reach_m / step_m);
+  const std::int32_t first = std::max<std::int32_t>(1, static_cast<std::int32_t>((clear_m - res) / step_m));
+  for (std::int32_t j = first; j <= steps; ++j) {  // bound: range / half a cell
+    const CellCoord c = geometry_.cellOf(p_ne + axis_ne * (step_m * static_cast<float>(j)));
+    if (!geometry_.inBounds(c)) return false;
+    if (obstacleAt(c)) {
+      hit_m = step_m * static_cast<float>(j);
+      hit_cell = c;
+      return true;
+    }
+  }
+  return false;
 }
 
 RiskMap::AxisHit RiskMap::cameraAxisHit(const Vec2f& p_ne, float axis_rad, float square_rad,
@@ -611,27 +625,19 @@ RiskMap::AxisHit RiskMap::cameraAxisHit(const Vec2f& p_ne, float axis_rad, float
   if (!ready_ || !isFinite(p_ne) || !std::isfinite(axis_rad) || !std::isfinite(square_rad)) {
     return AxisHit::none;
   }
-  const float res = geometry_.resolution_m;
   const Vec2f axis_ne(std::cos(axis_rad), std::sin(axis_rad));
-  const float step_m = 0.5f * res;
-  const float reach_m = std::min(params_.camera_range_m, geometry_.sizeM().norm() + res);
-  const std::int32_t steps = static_cast<std::int32_t>(reach_m / step_m);
-  for (std::int32_t j = 1; j <= steps; ++j) {  // bound: range / half a cell
-    const float hit_m = step_m * static_cast<float>(j);
-    const CellCoord c = geometry_.cellOf(p_ne + axis_ne * hit_m);
-    if (!geometry_.inBounds(c)) return AxisHit::none;
-    if (!obstacleAt(c)) continue;
-    if (hit_cell != nullptr) *hit_cell = c;
-    const Vec2f q = p_ne + axis_ne * std::max(0.0f, hit_m - kWallNormalProbeM);
-    const float h = 0.5f * res;
-    const Vec2f gradient(clearanceM(q + Vec2f(h, 0.0f)) - clearanceM(q - Vec2f(h, 0.0f)),
-                         clearanceM(q + Vec2f(0.0f, h)) - clearanceM(q - Vec2f(0.0f, h)));
-    const float g = gradient.norm();
-    if (!(g > 1.0e-6f)) return AxisHit::oblique;
-    // The gradient points away from the wall, back along the axis when the view is square.
-    return -axis_ne.dot(gradient) / g < std::cos(square_rad) ? AxisHit::oblique : AxisHit::square;
-  }
-  return AxisHit::none;
+  float hit_m = 0.0f;
+  CellCoord c{};
+  if (!firstObstacleOnAxis(p_ne, axis_ne, cameraReachM(), hit_m, c)) return AxisHit::none;
+  if (hit_cell != nullptr) *hit_cell = c;
+  const Vec2f q = p_ne + axis_ne * std::max(0.0f, hit_m - kWallNormalProbeM);
+  const float h = 0.5f * geometry_.resolution_m;
+  const Vec2f gradient(clearanceM(q + Vec2f(h, 0.0f)) - clearanceM(q - Vec2f(h, 0.0f)),
+                       clearanceM(q + Vec2f(0.0f, h)) - clearanceM(q - Vec2f(0.0f, h)));
+  const float g = gradient.norm();
+  if (!(g > 1.0e-6f)) return AxisHit::oblique;
+  // The gradient points away from the wall, back along the axis when the view is square.
+  return -axis_ne.dot(gradient) / g < std::cos(square_rad) ? AxisHit::oblique : AxisHit::square;
 }
 
 void RiskMap::beginSegment(SegmentIntegral& s, const Vec2f& a_ne, const Vec2f& b_ne,

@@ -269,6 +269,13 @@ class RiskMap {
   static_assert(kMaxCostSamples <= INT16_MAX, "SegmentIntegral keeps sample indices in 16 bits");
 
  private:
+  // The camera's range, clamped to the box's diagonal [m].
+  float cameraReachM() const;
+  // The first obstacle cell the ray from p_ne along axis_ne (unit) meets within reach_m, marched
+  // in half cells from where the clearance allows one (shared by PLAN-24 and PLAN-25): true with
+  // its distance and cell, false when none (or the ray leaves the box first).
+  bool firstObstacleOnAxis(const Vec2f& p_ne, const Vec2f& axis_ne, float reach_m, float& hit_m,
+                           CellCoord& hit_cell) const;
   float centreDistM(const CellCoord& c) const {
     return dist_m_[static_cast<std::size_t>(geometry_.indexOf(c))];
   }
