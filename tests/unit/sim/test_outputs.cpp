@@ -20,12 +20,27 @@ using namespace uvp::sim;
 namespace fs = std::filesystem;
 
 namespace {
-fs::path freshDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("uvp_sim_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+// An empty directory of its own for one test case, removed with everything in it when the
+// case ends (passed or failed), so that repeated runs leave nothing behind in the temp directory.
+class ScratchDir {
+ public:
+  explicit ScratchDir(const std::string& name)
+      : path_(fs::temp_directory_path() /
+              ("uvp_sim_test_" + name + "_" + std::to_string(::getpid()))) {
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~ScratchDir() {
+    std::error_code ignored;  // a destructor must not throw; a leftover is only clutter
+    fs::remove_all(path_, ignored);
+  }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
 std::string slurp(const fs::path& p) {
   std::ifstream f(p, std::ios::binary);
   std::ostringstream s;
@@ -67,7 +82,8 @@ TEST_CASE("SIM-13 map figure: north up, east right, label colours", "[sim][figur
       grid->setLabel(uvp::CellCoord{n, e}, l);
     }
   }
-  const fs::path d = freshDir("map");
+  const ScratchDir scratch("map");
+  const fs::path& d = scratch.path();
   MapFigureData data;
   data.grid = grid.get();
   data.selected.push_back(ViewpointMark{uvp::Vec2f(0, 0), 0.0f});
@@ -101,7 +117,8 @@ TEST_CASE("SIM-13 run outputs: metrics, figures, trajectory, snapshot", "[sim][f
   MissionRunner r(w, o);
   ScriptedCircuitAutonomy a(w);
   const RunResult res = r.run(a);
-  const fs::path d = freshDir("outputs");
+  const ScratchDir scratch("outputs");
+  const fs::path& d = scratch.path();
   writeRunOutputs(w, a, res, d.string());
   for (const char* f : {"metrics.json", "map.png", "map.svg", "risk.png", "trajectory.csv", "snapshot_final.pgm",
                         "snapshot_final.labels.pgm", "snapshot_final.yaml", "snapshot_final.query.yaml"}) {
@@ -145,7 +162,8 @@ TEST_CASE("SIM-20 camera_frames.csv says what the firmware was doing at each fra
   FirmwareAutonomy fw;
   const RunResult res = r.run(fw);
   REQUIRE(res.metrics.end_reason == EndReason::complete);
-  const fs::path d = freshDir("activity");
+  const ScratchDir scratch("activity");
+  const fs::path& d = scratch.path();
   writeRunOutputs(w, fw, res, d.string());
   std::ifstream csv(d / "camera_frames.csv");
   std::string line;
@@ -186,7 +204,8 @@ TEST_CASE("SIM-20 camera_frames.csv says what the firmware was doing at each fra
 }
 
 TEST_CASE("SIM-13 histogram and risk pictures", "[sim][figures][SIM-13]") {
-  const fs::path d = freshDir("hist");
+  const ScratchDir scratch("hist");
+  const fs::path& d = scratch.path();
   writeHistogramFigure({0.9, 0.95, 1.0}, "coverage", {0.5, 0.7}, "clearance", "t", (d / "h.png").string());
   cairo_surface_t* img = cairo_image_surface_create_from_png((d / "h.png").c_str());
   REQUIRE(cairo_surface_status(img) == CAIRO_STATUS_SUCCESS);
@@ -255,7 +274,8 @@ TEST_CASE("SIM-15 shards partition the seeds", "[sim][cli][SIM-15]") {
 }
 
 TEST_CASE("SIM-14 exit codes", "[sim][cli][SIM-14]") {
-  const fs::path d = freshDir("cli");
+  const ScratchDir scratch("cli");
+  const fs::path& d = scratch.path();
   CHECK(run({"--bogus"}) == 2);
   CHECK(run({"--out", d.string()}) == 2);  // no firmware autonomy linked: refused, never a silent fallback
   CHECK(run({"--autonomy", "scripted", "--can", "vcan0"}) == 2);
@@ -272,7 +292,8 @@ TEST_CASE("SIM-14 exit codes", "[sim][cli][SIM-14]") {
 }
 
 TEST_CASE("SIM-15 campaign writes a summary and a histogram", "[sim][cli][SIM-15]") {
-  const fs::path d = freshDir("campaign");
+  const ScratchDir scratch("campaign");
+  const fs::path& d = scratch.path();
   REQUIRE(run({"--autonomy", "scripted", "--quiet", "--out", d.string(), "--seeds", "1..5", "--shard", "1/2"}) == 0);
   const auto j = nlohmann::json::parse(slurp(d / "summary-shard-1-of-2.json"));
   REQUIRE(j["runs"].size() == 2);  // seeds 2 and 4
