@@ -127,9 +127,12 @@ ExplorerError Explorer::configure(const MissionSpec& spec, GridConfigError& grid
   view.camera_standoff_m = std::min(std::max(view.camera_standoff_m, spec.camera.min_range_m),
                                     spec.camera.max_range_m);
   if (const ViewParamsError e = validate(view); e != ViewParamsError::ok) {
-    // The layer distance is the tuning's; the rest follows the camera of the MissionSpec.
-    return e == ViewParamsError::viewed_layer_out_of_range ? ExplorerError::bad_tuning
-                                                           : ExplorerError::bad_camera;
+    // The layer distance and the fragment reach are the tuning's; the rest follows the camera
+    // of the MissionSpec.
+    return e == ViewParamsError::viewed_layer_out_of_range ||
+                   e == ViewParamsError::fragment_reach_out_of_range
+               ? ExplorerError::bad_tuning
+               : ExplorerError::bad_camera;
   }
   RiskParams risk = tuning_.risk;
   risk.vehicle_radius_m = spec.vehicle.radius_m + tuning_.safety_margin_m;
@@ -143,6 +146,9 @@ ExplorerError Explorer::configure(const MissionSpec& spec, GridConfigError& grid
   sector.sector_rad = spec.sonar.sector_rad;
 
   // Face runs (MIS-18) fly at the viewpoints' stand-off and turn beyond the camera's range.
+  // The tuning's own fields first (gap, band, face lengths, square corners: bad_tuning), then
+  // those the camera decides.
+  if (validate(tuning_.face_run) != FaceRunParamsError::ok) return ExplorerError::bad_tuning;
   FaceRunParams face_run = tuning_.face_run;
   face_run.standoff_m = view.camera_standoff_m;
   face_run.lead_m = los.lookahead_m + 0.5f;  // straight before the LOS starts cutting the corner

@@ -9,7 +9,7 @@ FaceRunParamsError validate(const FaceRunParams& p) {
   const float all[] = {p.standoff_m,      p.lead_m,           p.pivot_distance_m,
                        p.pivot_clearance_m, p.line_clearance_m, p.max_gap_m,
                        p.band_m,          p.max_step_offset_m, p.max_face_m,
-                       p.min_line_m,       p.min_face_m};
+                       p.min_line_m,       p.min_face_m,        p.square_corner_max_rad};
   for (float v : all) {
     if (!std::isfinite(v)) return FaceRunParamsError::not_finite;
   }
@@ -18,6 +18,9 @@ FaceRunParamsError validate(const FaceRunParams& p) {
       !(p.band_m > 0.0f) || !(p.max_step_offset_m > 0.0f) || !(p.max_face_m > 0.0f) ||
       !(p.min_line_m > 0.0f) || !(p.min_face_m > 0.0f)) {
     return FaceRunParamsError::lengths_not_positive;
+  }
+  if (!(p.square_corner_max_rad >= 0.0f) || p.square_corner_max_rad > 0.25f * kPi) {
+    return FaceRunParamsError::square_corner_out_of_range;
   }
   if (!(p.line_clearance_m > 0.0f) || p.line_clearance_m > p.standoff_m ||
       p.pivot_clearance_m < 0.0f) {
@@ -33,6 +36,8 @@ const char* describe(FaceRunParamsError e) {
     case FaceRunParamsError::standoff_not_positive: return "face run: stand-off must be > 0";
     case FaceRunParamsError::lengths_not_positive:
       return "face run: lead, pivot distance, gap, band, step offset, max face, min line and min face must be > 0";
+    case FaceRunParamsError::square_corner_out_of_range:
+      return "face run: the square corner's largest angle must lie in [0, pi/4]";
     case FaceRunParamsError::clearance_out_of_order:
       return "face run: need 0 < line clearance <= stand-off and pivot clearance >= 0";
   }
@@ -79,7 +84,7 @@ bool wallOffsetAt(const Grid& grid, const Vec2f& base, const Vec2f& n, float s_p
 // Least-squares line s = a + b t over the wall samples.
 struct LineFit {
   // Float is enough: at most 2 max_face / resolution samples of |t| <= max_face, |s| <= 2 band.
-  float sum_t = 0.0f, sum_s = 0.0f, sum_tt = 0.0f, sum_ts = 0.0f;
+  float sum_t = 0.0f, sum_s = 0.0f, sum_tt = 0.0f, sum_ts = 0.0f, sum_ss = 0.0f;
   std::int32_t count = 0;
   float t_min = 0.0f, t_max = 0.0f;
   void add(float t, float s) {
@@ -87,9 +92,30 @@ struct LineFit {
     sum_s += s;
     sum_tt += t * t;
     sum_ts += t * s;
+    sum_ss += s * s;
     t_min = count == 0 ? t : std::min(t_min, t);
     t_max = count == 0 ? t : std::max(t_max, t);
     ++count;
+  }
+  // How well the samples fix the slope: the inverse of its variance, sum (t - mean t)^2 over
+  // the residuals' variance about the fitted line. The residual variance is floored at that of
+  // the probe's quantisation (step^2 / 12): a clean wall is not known better than its cells.
+  float slopeWeight(float probe_step_m) const {
+    float slope = 0.0f, offset = 0.0f;
+    if (count < 3 || !line(slope, offset)) return 0.0f;
+    const float k = static_cast<float>(count);
+    const float mean_t = sum_t / k, mean_s = sum_s / k;
+    const float sxx = std::max(0.0f, sum_tt - k * mean_t * mean_t);
+    const float sxy = sum_ts - k * mean_t * mean_s;
+    const float syy = std::max(0.0f, sum_ss - k * mean_s * mean_s);
+    const float residual_var = std::max(0.0f, syy - slope * sxy) / (k - 2.0f);
+    const float floor_var = probe_step_m * probe_step_m / 12.0f;
+    return sxx / std::max(residual_var, floor_var);
+  }
+  // The offset of the line of slope `slope` through the samples' centroid.
+  float offsetFor(float slope) const {
+    const float k = static_cast<float>(count);
+    return (sum_s - slope * sum_t) / k;
   }
   // Slope b and offset a; false while the samples do not span a line.
   bool line(float& slope, float& offset) const {
@@ -108,14 +134,15 @@ struct LineFit {
 // wall has been missing for more than max_gap_m. A sample must lie within max_step_offset_m of
 // the prediction: s = 0 while `track` is false or fewer than four samples are in, else the line
 // fitted so far (so a long wall is followed although the first direction was a little off, and a
-// corner, where the wall leaves that line, ends the walk).
+// corner, where the wall leaves that line, ends the walk). One way only (along +u) when
+// both_ways is false.
 LineFit walkWall(const Grid& grid, const Vec2f& origin, const Vec2f& u, const Vec2f& n,
-                 const FaceRunParams& p, bool track) {
+                 const FaceRunParams& p, bool track, bool both_ways = true) {
   LineFit fit;
   const float res = grid.geometry().resolution_m;
   const std::int32_t max_steps = static_cast<std::int32_t>(p.max_face_m / res);
   const float probe_m = 0.5f * res;
-  for (int dir = 1; dir >= -1; dir -= 2) {
+  for (int dir = 1; dir >= (both_ways ? -1 : 1); dir -= 2) {
     float gap_m = 0.0f;
     for (std::int32_t k = dir > 0 ? 0 : 1; k <= max_steps; ++k) {
       const float t = static_cast<float>(dir * k) * res;
@@ -178,6 +205,39 @@ FaceRunStatus planFaceRun(const Grid& grid, const RiskMap& risk, const Viewpoint
   float slope = 0.0f, offset = 0.0f;
   if (fit.count < 3 || !fit.line(slope, offset)) return FaceRunStatus::no_face;
   const Vec2f u0 = u_best, n0 = n_best;
+  // Square corners: the faces that meet this one at its ends, fitted too, give its direction
+  // as well (turned by 90 deg). Over a few cells a face's own fit is not known to 5 deg (a
+  // partly mapped 10 m face fitted 4.7 deg off, a 2 m face 11.5 deg); the long, clean faces
+  // beside it fix it. Each fit weighs as the inverse variance of its slope (its length and
+  // spread, and how ragged its samples lie); a neighbour more than square_corner_max_rad off
+  // square is no square corner and is not used. Off by default (MIS-29).
+  if (params.square_corner_max_rad > 0.0f) {
+    const float probe_m = 0.5f * res;  // walkWall's step across the wall
+    float weight = fit.slopeWeight(probe_m);
+    float weighted = slope * weight;
+    for (int end = 0; end < 2; ++end) {
+      const float t_end = end == 0 ? fit.t_min : fit.t_max;
+      const Vec2f corner = wall0 + t_end * u0 + (offset + slope * t_end) * n0;
+      // Along the neighbour into the structure (-n0), from a cell in from the corner (the corner
+      // cell is both faces'); its outward normal points away from this face's end (-u0 at the
+      // start, +u0 at the end).
+      const Vec2f n_side = end == 0 ? Vec2f(-u0) : u0;
+      const LineFit side = walkWall(grid, corner - res * n0, -n0, n_side, params, true, false);
+      float side_slope = 0.0f, side_offset = 0.0f;
+      if (side.count < 3 || !side.line(side_slope, side_offset)) continue;
+      // The neighbour turned by side_slope (toward n_side) turns this face by -side_slope at the
+      // start and +side_slope at the end (both toward n0 when positive).
+      const float implied = end == 0 ? -side_slope : side_slope;
+      if (!(std::fabs(implied - slope) <= std::tan(params.square_corner_max_rad))) continue;
+      const float side_weight = side.slopeWeight(probe_m);
+      weighted += implied * side_weight;
+      weight += side_weight;
+    }
+    if (weight > 0.0f) {
+      slope = weighted / weight;
+      offset = fit.offsetFor(slope);
+    }
+  }
   // The fitted wall: along u' from corner c0 to c1; n' outward.
   const Vec2f u_fit = (u0 + slope * n0).normalized();
   const Vec2f n_fit = (n0 - slope * u0).normalized();

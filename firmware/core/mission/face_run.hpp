@@ -49,13 +49,20 @@ struct FaceRunParams {
   // Shorter faces are no run: over a few cells the wall's direction is not known to 5 deg (a
   // 2 m face seen at grazing angles gave a line 8 deg off).
   float min_face_m = 3.0f;
+  // MIS-29, off by default (0): the faces meeting this one at its ends, where their fitted
+  // lines lie within this of square to it, fix its direction with it (each fit weighted by how
+  // well it knows its slope). kSquareCornerMaxRad (10 deg) is the measured setting
+  // (host/sim/doc/monte-carlo.md). Must lie in [0, pi/4].
+  float square_corner_max_rad = 0.0f;
 };
+constexpr float kSquareCornerMaxRad = 0.17453293f;  // 10 deg
 
 enum class FaceRunParamsError : std::uint8_t {
   ok = 0,
   not_finite,          // a parameter is NaN or infinite
   standoff_not_positive,
   lengths_not_positive,  // lead, pivot distance, gap, band, step offset, max face, min line, min face
+  square_corner_out_of_range,  // square_corner_max_rad outside [0, pi/4]
   clearance_out_of_order,  // need 0 < line_clearance <= standoff, pivot_clearance >= 0
 };
 FaceRunParamsError validate(const FaceRunParams& p);

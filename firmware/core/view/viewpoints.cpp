@@ -67,6 +67,8 @@ const char* describe(ViewParamsError e) {
     case ViewParamsError::min_area_negative: return "minimum structure area must be finite and >= 0";
     case ViewParamsError::viewed_layer_out_of_range:
       return "viewed layer distance must be finite, >= 0 and at most the camera's maximum range";
+    case ViewParamsError::fragment_reach_out_of_range:
+      return "fragment reach must be finite, >= 0 and at most kMaxFragmentReachM (5 m)";
   }
   return "invalid error code";
 }
@@ -108,6 +110,10 @@ ViewParamsError validate(const ViewParams& p) {
   }
   if (!finiteParam(p.min_structure_area_m2) || p.min_structure_area_m2 < 0.0f) {
     return ViewParamsError::min_area_negative;
+  }
+  if (!finiteParam(p.fragment_reach_m) || p.fragment_reach_m < 0.0f ||
+      p.fragment_reach_m > kMaxFragmentReachM) {
+    return ViewParamsError::fragment_reach_out_of_range;
   }
   if (!finiteParam(p.viewed_layer_m) || p.viewed_layer_m < 0.0f ||
       p.viewed_layer_m > p.camera_max_range_m) {
@@ -433,13 +439,27 @@ GenerateStatus ViewpointGenerator::generate(const Grid& grid, const ObjectMap& o
       const bool untouched = s == nullptr || !s->hasViewedCells();
       if (!untouched && !hasNeighbourLabelled8(grid, c, CellLabel::viewed)) continue;
       ++stats_.camera_candidates;
+      // VIEW-27 (off by default): a fragment too small to be a structure, within
+      // fragment_reach_m of one, is a piece of that structure's face. Beams that graze a face
+      // clear cells of it, so a face seen only along its length is mapped as a few cells apart
+      // from the rest (harsh single-block seed 166: two cells of the east face, its only trace;
+      // skipped, the mission ended complete with that face unseen, coverage 0.94).
+      const std::int32_t reach_cells =
+          static_cast<std::int32_t>(params_.fragment_reach_m / geo.resolution_m + 1.0e-3f);
+      CellCoord anchor = c;
+      std::uint16_t owner = id;
       if (!usableStructure(objects, id)) {
+        owner = reach_cells > 0 ? usableStructureNear(grid, objects, c, reach_cells, anchor)
+                                : kNoStructure;
+      }
+      if (owner == kNoStructure) {
         ++stats_.skipped_no_structure;
         continue;
       }
+      if (owner != id) ++stats_.camera_fragments;
       vp.kind = ViewpointKind::camera;
-      vp.anchor = c;
-      vp.structure = id;
+      vp.anchor = anchor;  // a cell of the structure served (the fragment's is none's)
+      vp.structure = owner;
     }
     consider(grid, vp, out);
   }
@@ -458,6 +478,22 @@ GenerateStatus ViewpointGenerator::generate(const Grid& grid, const ObjectMap& o
 bool ViewpointGenerator::usableStructure(const ObjectMap& objects, std::uint16_t id) const {
   const Structure* s = objects.find(id);
   return s != nullptr && !s->ignored && s->area_m2 >= params_.min_structure_area_m2;
+}
+
+std::uint16_t ViewpointGenerator::usableStructureNear(const Grid& grid, const ObjectMap& objects,
+                                                     const CellCoord& c, std::int32_t reach,
+                                                     CellCoord& cell) const {
+  for (std::int32_t dn = -reach; dn <= reach; ++dn) {  // bound: (2 reach + 1)^2 cells
+    for (std::int32_t de = -reach; de <= reach; ++de) {
+      const CellCoord nb{c.north + dn, c.east + de};
+      if (!grid.geometry().inBounds(nb) || !isObstacle(grid.label(nb))) continue;
+      const std::uint16_t id = objects.structureOf(nb);
+      if (!usableStructure(objects, id)) continue;
+      cell = nb;
+      return id;
+    }
+  }
+  return kNoStructure;
 }
 
 ViewpointGenerator::AnchorSearch ViewpointGenerator::findRangeAnchor(

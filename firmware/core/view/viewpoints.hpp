@@ -86,6 +86,9 @@ struct DiscardedViewpoint {
 };
 using DiscardedSet = StaticVector<DiscardedViewpoint, config::kMaxViewpoints>;
 
+inline constexpr float kFragmentReachM = 1.5f;
+inline constexpr float kMaxFragmentReachM = 5.0f;
+
 struct ViewParams {
   // Range viewpoints stand back far enough for the sonar (min range 0.5 m, max 20 m) to sweep the
   // frontier and the surface beside it, near enough to resolve it at 0.5 m cells.
@@ -93,6 +96,11 @@ struct ViewParams {
   // Camera viewpoints: inside the camera's 0.5..5 m range with margin on both sides; at 2.5 m the
   // 60 deg footprint is ~2.9 m wide, and the vehicle circle (0.8 m) keeps 1.7 m of water.
   float camera_standoff_m = 2.5f;
+  // VIEW-27, off by default (0): the surface cells of a fragment too small to be a structure,
+  // within this of a usable structure's obstacle cell, are camera candidates of that structure.
+  // 1.5 m (kFragmentReachM) is the measured setting (host/sim/doc/monte-carlo.md). Must lie in
+  // [0, kMaxFragmentReachM].
+  float fragment_reach_m = 0.0f;
   float camera_min_range_m = 0.5f;  // camera_standoff_m must lie in [min, max]
   float camera_max_range_m = 5.0f;
   // About half the camera footprint width: neighbouring camera viewpoints still overlap.
@@ -126,6 +134,7 @@ enum class ViewParamsError : std::uint8_t {
   vehicle_radius_not_positive,
   min_area_negative,
   viewed_layer_out_of_range,  // must be finite, in [0, camera_max_range_m]
+  fragment_reach_out_of_range,  // must be finite, in [0, kMaxFragmentReachM]
 };
 const char* describe(ViewParamsError e);
 ViewParamsError validate(const ViewParams& p);
@@ -152,6 +161,7 @@ struct GenerateStats {
   std::uint32_t range_turned = 0;          // range viewpoints placed off the normal (VIEW-23)
   std::uint32_t camera_viewed_layer_skipped = 0;  // camera candidates beside a viewed face (VIEW-26)
   std::uint32_t flipped = 0;               // viewpoints placed on the opposite normal (VIEW-24)
+  std::uint32_t camera_fragments = 0;      // camera candidates on a fragment beside a structure (VIEW-27)
   std::array<std::uint32_t, kDiscardReasonCount> discarded{};  // per DiscardReason
   std::uint32_t merged = 0;              // valid candidates merged into a kept viewpoint
   std::uint32_t dropped_capacity = 0;    // valid, unmerged, no room in the output
@@ -210,6 +220,10 @@ class ViewpointGenerator {
   const GenerateStats& stats() const { return stats_; }
 
  private:
+  // VIEW-27: the first usable structure with an obstacle cell within `reach` cells (Chebyshev)
+  // of c, and that cell (the viewpoint's anchor); kNoStructure when none. O((2 reach + 1)^2).
+  std::uint16_t usableStructureNear(const Grid& grid, const ObjectMap& objects, const CellCoord& c,
+                                    std::int32_t reach, CellCoord& cell) const;
   // A tracked structure, not ignored, of at least min_structure_area_m2.
   bool usableStructure(const ObjectMap& objects, std::uint16_t id) const;
   enum class AnchorSearch : std::uint8_t { no_obstacle, no_usable_structure, found };

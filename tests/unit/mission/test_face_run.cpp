@@ -253,6 +253,51 @@ TEST_CASE("MIS-18 a 2 m face is no run at the default min_face_m (3 m); at 1.5 m
   CHECK(run.line_end_ne.y() <= -1.0f - params.lead_m + 0.5f);
 }
 
+TEST_CASE("MIS-29 a ragged face takes its direction from the clean faces it meets at square corners",
+          "[face_run][MIS-29]") {
+  // The outline of a 6 m x 10 m block as a sonar maps it: one cell thick, inside unknown. The
+  // north face is mapped only over its west 7 m, and raggedly: its east 3 m stand a cell proud
+  // (outliers and a slow count, as on single-block seed 6, whose north face was flown 4.7 deg
+  // off). The west face is clean.
+  const Block west{0.0f, 6.0f, -5.0f, -4.5f};
+  const Block south{0.0f, 0.5f, -5.0f, 5.0f};
+  const Block north{5.5f, 6.0f, -5.0f, 2.0f};
+  const Block proud{6.0f, 6.5f, -1.0f, 2.0f};
+  makeMap({west, south, north, proud});
+  const Viewpoint vp = cameraViewpoint(Vec2f(6.0f, -3.0f), 0.0f);  // heading east, camera south
+  FaceRunParams params;
+  REQUIRE(params.square_corner_max_rad == 0.0f);  // off by default
+  FaceRun alone;
+  REQUIRE(planFaceRun(g_grid, g_risk, vp, params, alone) == FaceRunStatus::ok);
+  CAPTURE(radToDeg(alone.heading_rad));
+  CHECK(headingErrorDeg(alone.heading_rad, 90.0f) > 3.0f);  // the face's own fit: off
+  params.square_corner_max_rad = kSquareCornerMaxRad;
+  FaceRun squared;
+  REQUIRE(planFaceRun(g_grid, g_risk, vp, params, squared) == FaceRunStatus::ok);
+  CAPTURE(radToDeg(squared.heading_rad));
+  CHECK(headingErrorDeg(squared.heading_rad, 90.0f) < 2.0f);  // well inside the 5 deg band
+  // Still the same face, at the stand-off from its mapped surface.
+  CHECK(squared.wall_samples == alone.wall_samples);
+  CHECK(squared.line_start_ne.x() == Approx(6.0f + 2.5f).margin(0.5f));
+  // A neighbour 15 deg off square is no square corner: the clean 4 m north face of a block whose
+  // 8 m west side leans (a trapezoid) keeps its own direction; the side is not used.
+  GridGeometry g = g_grid.geometry();
+  for (std::int32_t i = 0; i < g.cellCount(); ++i) {
+    const CellCoord c = g.coordOf(i);
+    const Vec2f p = g.centreOf(c);
+    const bool north_face = p.x() > 5.5f && p.x() < 6.0f && p.y() > -5.0f && p.y() < -1.0f;
+    // The leaning west side: from the north-west corner south-east, 15 deg off square.
+    const float lean_east = -5.0f + (6.0f - p.x()) * std::tan(degToRad(15.0f));
+    const bool west_side = p.x() > -2.0f && p.x() < 6.0f && std::fabs(p.y() - lean_east) < 0.3f;
+    g_grid.setLabel(c, north_face || west_side ? CellLabel::occupied : CellLabel::empty);
+  }
+  REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+  FaceRun leaning;
+  REQUIRE(planFaceRun(g_grid, g_risk, vp, params, leaning) == FaceRunStatus::ok);
+  CAPTURE(radToDeg(leaning.heading_rad));
+  CHECK(headingErrorDeg(leaning.heading_rad, 90.0f) < 1.0f);  // 10.3 deg off with the side used
+}
+
 TEST_CASE("MIS-18 bad inputs get a defined answer; planning a run allocates nothing", "[face_run]") {
   const Block block{0.0f, 4.0f, -6.0f, 6.0f};
   makeMap({block});
@@ -280,6 +325,14 @@ TEST_CASE("MIS-18 bad inputs get a defined answer; planning a run allocates noth
   p = FaceRunParams{};
   p.lead_m = 0.0f;
   CHECK(validate(p) == FaceRunParamsError::lengths_not_positive);
+  p = FaceRunParams{};
+  p.square_corner_max_rad = -0.1f;  // MIS-29
+  CHECK(validate(p) == FaceRunParamsError::square_corner_out_of_range);
+  p.square_corner_max_rad = 1.0f;  // beyond pi/4: no corner is square to that
+  CHECK(validate(p) == FaceRunParamsError::square_corner_out_of_range);
+  p.square_corner_max_rad = std::nanf("");
+  CHECK(validate(p) == FaceRunParamsError::not_finite);
+  CHECK(std::string(describe(FaceRunParamsError::square_corner_out_of_range)).find("square corner") != std::string::npos);
   CHECK(std::string(describe(FaceRunParamsError::clearance_out_of_order)).find("clearance") != std::string::npos);
   CHECK(std::string(describe(FaceRunStatus::line_blocked)).find("blocked") != std::string::npos);
 

@@ -415,6 +415,53 @@ TEST_CASE("VIEW-V07 a structure below the area threshold gets no viewpoint",
   CHECK(bar);
 }
 
+TEST_CASE("VIEW-V19 a fragment within 1.5 m of a structure is a piece of its face; one farther off is not",
+          "[view][viewpoints][VIEW-V19][VIEW-27]") {
+  // A 4 m x 3 m block (rows 20..27, cols 10..15) as harsh noise maps it: grazing beams have
+  // cleared its east face's middle and the inside behind it (rows 21..26, cols 13..15), all but
+  // two cells of the face (rows 23..24, col 15), two empty cells from the rest: more than the
+  // object map's one-cell gap, so apart from the block on the map (harsh single-block seed 166).
+  // A second pair stands 7.5 m out in the water east of the block, no part of it.
+  REQUIRE(makeBox(g_grid, 40.0f, 0.5f));
+  fill(g_grid, CellLabel::empty);
+  paintRect(g_grid, 20, 10, 27, 15, CellLabel::occupied);
+  paintRect(g_grid, 21, 13, 26, 15, CellLabel::empty);
+  paintRect(g_grid, 23, 15, 24, 15, CellLabel::occupied);
+  paintRect(g_grid, 23, 30, 24, 30, CellLabel::occupied);
+  ViewParams unmerged;  // every candidate kept, so that the fragment's own can be seen
+  unmerged.merge_radius_m = 0.0f;
+  // Off by default: the fragment is skipped, as any untracked cell.
+  REQUIRE(unmerged.fragment_reach_m == 0.0f);
+  REQUIRE(run(unmerged) == GenerateStatus::ok);
+  for (const Viewpoint& vp : g_set) CHECK_FALSE((vp.target.east == 15 && vp.target.north >= 23 && vp.target.north <= 24));
+  CHECK(g_gen.stats().camera_fragments == 0);
+  unmerged.fragment_reach_m = kFragmentReachM;
+  REQUIRE(run(unmerged) == GenerateStatus::ok);
+  const std::uint16_t block = g_objects.structureOf(CellCoord{20, 10});
+  REQUIRE(block != kNoStructure);
+  CHECK(g_objects.structureOf(CellCoord{23, 15}) != block);  // apart on the map
+  bool fragment_seen = false;
+  for (const Viewpoint& vp : g_set) {
+    CHECK(vp.structure == block);
+    CHECK(vp.target.east != 30);  // none aimed at the pair in the water
+    if (vp.kind == ViewpointKind::camera && vp.target.east == 15 && vp.target.north >= 23 &&
+        vp.target.north <= 24) {
+      fragment_seen = true;
+      CHECK(vp.position_ne.y() > 8.0f);  // from outside the block (east of its face at 8 m)
+    }
+  }
+  CHECK(fragment_seen);
+  CHECK(g_gen.stats().camera_fragments >= 1);
+  CHECK(g_gen.stats().skipped_no_structure >= 2);  // the pair in the water
+  for (const Viewpoint& v : g_set) checkViewpointIndependently(v, unmerged);
+  // Refused: negative, non-finite, beyond kMaxFragmentReachM.
+  for (const float bad : {-0.5f, std::nanf(""), 6.0f}) {
+    unmerged.fragment_reach_m = bad;
+    CHECK(validate(unmerged) == ViewParamsError::fragment_reach_out_of_range);
+  }
+  CHECK(std::string(describe(ViewParamsError::fragment_reach_out_of_range)).find("fragment") != std::string::npos);
+}
+
 TEST_CASE("VIEW-V08 a target hidden behind an obstacle is discarded for line of sight",
           "[view][viewpoints][VIEW-V08][VIEW-12]") {
   paintStraightWall();
