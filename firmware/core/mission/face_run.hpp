@@ -19,7 +19,9 @@
 //   neighbouring structure across a gap), the first such point on the line's own extension, up
 //   to the same distance, is the pivot; otherwise the run starts or ends on the line.
 // The stand-off line is cut where it comes closer than `line_clearance_m` to any obstacle (a
-// reflex corner, a neighbouring structure) and must be a valid motion as a whole.
+// reflex corner, a neighbouring structure) and must be a valid motion as a whole. Optionally
+// (MIS-29, `square_corner_max_rad`, off by default) the faces meeting this one at square
+// corners are fitted too and fix its direction with it.
 //
 // Pure function of the grid and the risk map; no allocation; every loop bounded by the walk
 // length (max_face_m / resolution) times the band (2 band_m / resolution).
