@@ -414,6 +414,9 @@ GenerateStatus ViewpointGenerator::generate(const Grid& grid, const ObjectMap& o
 
 
   const std::int32_t cells = geo.cellCount();
+  // VIEW-27's reach in cells (0: off), fixed for the pass.
+  const std::int32_t reach_cells =
+      static_cast<std::int32_t>(params_.fragment_reach_m / geo.resolution_m + 1.0e-3f);
   // Bound: one pass over the box; per cell a bounded amount of work (see the header).
   for (std::int32_t i = 0; i < cells; ++i) {
     const CellLabel label = grid.cell(i).label;
@@ -444,8 +447,6 @@ GenerateStatus ViewpointGenerator::generate(const Grid& grid, const ObjectMap& o
       // clear cells of it, so a face seen only along its length is mapped as a few cells apart
       // from the rest (harsh single-block seed 166: two cells of the east face, its only trace;
       // skipped, the mission ended complete with that face unseen, coverage 0.94).
-      const std::int32_t reach_cells =
-          static_cast<std::int32_t>(params_.fragment_reach_m / geo.resolution_m + 1.0e-3f);
       CellCoord anchor = c;
       std::uint16_t owner = id;
       if (!usableStructure(objects, id)) {
