@@ -552,7 +552,9 @@ float Explorer::unseenFractionNear(const Vec2f& centre_ne, float radius_m) const
 }
 
 bool Explorer::findValidStart(const Vec2f& near_ne, Vec2f& start_ne) const {
-  if (risk_.stateValid(near_ne)) {
+  // A point a motion can leave (PLAN-26), not merely a valid state: the planner refuses a start
+  // at the very edge of validity, and the vehicle is stopped there by its guards.
+  if (risk_.endpointValid(near_ne)) {
     start_ne = near_ne;
     return true;
   }
@@ -565,7 +567,7 @@ bool Explorer::findValidStart(const Vec2f& near_ne, Vec2f& start_ne) const {
     for (int d = 0; d < kDirections; ++d) {
       const float a = kTwoPi * static_cast<float>(d) / static_cast<float>(kDirections);
       const Vec2f p = near_ne + radius * headingVector(a);
-      if (risk_.stateValid(p)) {
+      if (risk_.endpointValid(p)) {
         start_ne = p;
         return true;
       }
@@ -1049,7 +1051,7 @@ float Explorer::passSurgeLimit(const Pose2& pose) const {
 bool Explorer::joinFromVehicle(const Pose2& pose) {
   const Vec2f& here = pose.position_ne;
   if (flown_path_.empty()) return false;
-  if (!risk_.stateValid(here)) {
+  if (!risk_.endpointValid(here)) {
     // Too close to an obstacle (drift, a fresh detection): no motion from here is valid. The
     // plan then begins at the escape point findValidStart chose (MIS-07), which the vehicle
     // must still be near for the escape to be the one planned.

@@ -126,6 +126,15 @@ class RiskMap {
   // cells that share a corner, even with radius 0). Sphere-traces the distance field and scans
   // cells exactly only near obstacles; O(length / resolution) steps, each O(1) or O((r/res)^2).
   bool motionValid(const Vec2f& a_ne, const Vec2f& b_ne) const;
+  // PLAN-26: whether a motion can begin or end at p: motionValid(p, p), the disc of the motion
+  // check's radius (vehicle_radius_m and a rounding margin of 0.1 mm) free of obstacle squares.
+  // Stricter than stateValid by that margin, so they differ only at the very edge of validity;
+  // but there a valid state is one no motion leaves: a vehicle stopped by its guards exactly
+  // vehicle_radius_m from a wall planned from there, grew no tree beyond its root in 40,000
+  // iterations, again and again, and its mission ended "complete" with three blocks of four
+  // uninspected (blocks4 seed 38 with MIS-25 at 0.15 m/s). The planner's start and goal, and the
+  // explorer's escape point (MIS-07), are checked with this. O((r/res)^2).
+  bool endpointValid(const Vec2f& p_ne) const { return motionValid(p_ne, p_ne); }
   // Integral of (1 + k * risk) ds along the straight segment, midpoint rule with sub-intervals of
   // at most half a cell (at most kMaxCostSamples). >= length. Symmetric in a and b (up to float
   // rounding). +infinity for non-finite input. O(length / resolution).

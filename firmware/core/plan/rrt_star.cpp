@@ -876,8 +876,10 @@ RrtStatus RrtStar::start(const RiskMap& map, const Vec2f& start_ne, const Vec2f&
   started_ = false;
   if (!map.ready()) return RrtStatus::map_not_ready;
   if (!isFinite(start_ne) || !isFinite(goal_ne)) return RrtStatus::bad_input;
-  if (!map.stateValid(start_ne)) return RrtStatus::start_invalid;
-  if (!map.stateValid(goal_ne)) return RrtStatus::goal_invalid;
+  // endpointValid, not stateValid: a start at the very edge of validity is a valid state no
+  // motion leaves, and the tree would never grow (PLAN-26).
+  if (!map.endpointValid(start_ne)) return RrtStatus::start_invalid;
+  if (!map.endpointValid(goal_ne)) return RrtStatus::goal_invalid;
   const bool same_goal = has_best_ && (goal_ne - goal_).norm() <= params_.goal_tolerance_m;
   start_ = start_ne;
   goal_ = goal_ne;

@@ -64,8 +64,8 @@ enum class RrtStatus : std::uint8_t {
   map_not_ready,  // the risk map was never refreshed
   bad_params,     // RrtParams out of range
   bad_input,      // non-finite start or goal
-  start_invalid,  // the start fails RiskMap::stateValid
-  goal_invalid,   // the goal fails RiskMap::stateValid
+  start_invalid,  // the start fails RiskMap::endpointValid
+  goal_invalid,   // the goal fails RiskMap::endpointValid
   map_changed,    // the risk map was refreshed since start()/revalidate(): call revalidate()
   pool_full,      // the node pool is full: the tree no longer grows, the best path is kept
 };

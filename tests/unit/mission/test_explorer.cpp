@@ -583,6 +583,52 @@ TEST_CASE("MIS-15 a path planned while the vehicle moved is flown from where the
   CHECK(c.paths_joined + c.stale_plan_restarts >= 1);  // the push was noticed
 }
 
+TEST_CASE("MIS-07 PLAN-26 a vehicle stopped at the very edge of validity escapes and flies on",
+          "[mission]") {
+  // After the scan, the vehicle is put where the guards of a real one stopped it (navigation
+  // positions come quantised off the bus): the last valid state on the way north to the block's
+  // face, found by bisection, within a float step of the vehicle radius from the mapped face.
+  // It is a valid state that no motion leaves. The explorer must plan from an escape point and
+  // fly; planning from where it is grew no tree, target after target (blocks4 seed 38).
+  BlockScene scene;
+  int k = 0;
+  for (; k < 3000 && g_explorer.counters().targets_chosen == 0; ++k) scene.tick(k, 200);
+  REQUIRE(g_explorer.counters().targets_chosen >= 1);
+  const RiskMap& risk = g_explorer.riskMap();
+  float valid_north = -5.0f;   // the vehicle's start: valid
+  float invalid_north = 7.0f;  // inside the block
+  REQUIRE(risk.stateValid(Vec2f(valid_north, 0.0f)));
+  REQUIRE_FALSE(risk.stateValid(Vec2f(invalid_north, 0.0f)));
+  for (int i = 0; i < 60; ++i) {  // bound: float bisection settles well within 60 halvings
+    const float mid = 0.5f * (valid_north + invalid_north);
+    (risk.stateValid(Vec2f(mid, 0.0f)) ? valid_north : invalid_north) = mid;
+  }
+  const Vec2f edge(valid_north, 0.0f);
+  REQUIRE(risk.stateValid(edge));
+  REQUIRE_FALSE(risk.endpointValid(edge));
+  scene.v.nav.north_m = edge.x();
+  scene.v.nav.east_m = edge.y();
+  const std::uint64_t flown_before = g_explorer.counters().paths_flown;
+  bool flew = false;
+  for (int end = k + 600; k < end && !flew; ++k) {  // 60 s: a handful of plans at 200 a tick
+    scene.sense(k);
+    scene.decide(k, 200);
+    if (g_explorer.counters().paths_flown != flown_before) {
+      flew = true;
+      const auto& pts = g_explorer.flownPath().points_ne;
+      REQUIRE(pts.size() >= 2);
+      CHECK(risk.endpointValid(pts[0]));  // the escape point, a motion's start
+      CHECK((pts[0] - edge).norm() <= 3.0f);
+    }
+    scene.move();
+  }
+  const ExplorerCounters& c = g_explorer.counters();
+  INFO("unreachable " << c.targets_unreachable << " escapes " << c.start_escapes << " restarts "
+                      << c.stale_plan_restarts);
+  REQUIRE(flew);
+  CHECK(c.start_escapes >= 1);
+}
+
 TEST_CASE("MIS-16 a vehicle still turning onto its path never runs its bow into a wall",
           "[mission]") {
   // The block scene, the vehicle pushed 1.2 m from the block's south face with its bow at it

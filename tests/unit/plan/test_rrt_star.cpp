@@ -215,6 +215,38 @@ TEST_CASE("PLAN-16 no plan through a diagonal gap", "[plan][rrt][PLAN-16][PLAN-0
   REQUIRE(g_risk.setParams(RiskParams{}) == RiskMapError::ok);
 }
 
+TEST_CASE("PLAN-26 a start or goal at the very edge of validity is refused, not planned from forever",
+          "[plan][rrt][PLAN-26]") {
+  // One obstacle square [5, 5.5] x [5, 5.5] and a vehicle radius of 0.75 m (every figure exact
+  // in binary). A point 0.75 m + 2^-15 m east of the square is a valid state (no square within
+  // the closed disc) but lies within motionValid's rounding margin (0.1 mm): no motion leaves
+  // it, not even one straight away from the square.
+  REQUIRE(makeBox(g_grid, Vec2f(0, 0), Vec2f(10, 10), 0.5f));
+  g_grid.setLabel(CellCoord{10, 10}, CellLabel::occupied);
+  RiskParams p;
+  p.vehicle_radius_m = 0.75f;
+  REQUIRE(g_risk.setParams(p) == RiskMapError::ok);
+  REQUIRE(g_risk.refresh(g_grid) == RiskMapError::ok);
+  const Vec2f edge(5.25f, 6.25f + 3.0517578125e-5f);
+  const Vec2f clear(5.25f, 6.25f + 2.0e-3f);  // 2 mm out: beyond the margin
+  const Vec2f goal(5.25f, 9.0f);
+  REQUIRE(g_risk.stateValid(edge));
+  REQUIRE_FALSE(g_risk.motionValid(edge, edge + Vec2f(0.0f, 1.0f)));
+  CHECK_FALSE(g_risk.endpointValid(edge));
+  CHECK(g_risk.endpointValid(clear));
+  CHECK(g_risk.motionValid(clear, clear + Vec2f(0.0f, 1.0f)));
+  // The planner refuses the edge as a start and as a goal at once (before PLAN-26 it accepted
+  // the start and ran its iterations with one node); a start 2 mm out plans.
+  static RrtStar edge_rrt;
+  REQUIRE(edge_rrt.start(g_risk, edge, goal, 3u) == RrtStatus::start_invalid);
+  REQUIRE(edge_rrt.start(g_risk, goal, edge, 3u) == RrtStatus::goal_invalid);
+  REQUIRE(edge_rrt.start(g_risk, clear, goal, 3u) == RrtStatus::ok);
+  (void)edge_rrt.iterate(g_risk, 500);
+  REQUIRE(edge_rrt.hasSolution());
+  REQUIRE(edge_rrt.nodeCount() > 1);
+  REQUIRE(g_risk.setParams(RiskParams{}) == RiskMapError::ok);
+}
+
 TEST_CASE("PLAN-17 bad requests get defined answers", "[plan][rrt][PLAN-17]") {
   static RrtStar fresh;
   wallWorld();
