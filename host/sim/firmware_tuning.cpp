@@ -38,6 +38,7 @@ const TuningField kFields[] = {
     UVP_REAL("face_run.max_gap_m", face_run.max_gap_m),
     UVP_REAL("face_run.min_face_m", face_run.min_face_m),
     UVP_REAL("face_run.square_corner_max_rad", face_run.square_corner_max_rad),
+    UVP_REAL("face_run.max_direction_sd_rad", face_run.max_direction_sd_rad),
     UVP_REAL("camera_approach_leg_m", camera_approach_leg_m),
     UVP_REAL("run_pivot_turn_rad", run_pivot_turn_rad),
     UVP_REAL("range_target_off_bow_rad", range_target_off_bow_rad),

@@ -114,20 +114,19 @@ if(TARGET uvp-sim)
   # and 22 do, so the mission's total of pivots is no longer asserted to be 0.
   add_test(NAME sim_blocks4_no_gap_pivots
            COMMAND sh -c "rm -rf '${_out}/blocks4-gaps' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/blocks4.yaml' --quiet --seed 5 --out '${_out}/blocks4-gaps' && grep -Eq '\"neighbour_cut_lines\": *[1-9]' '${_out}/blocks4-gaps/autonomy.json' && '$<TARGET_FILE:check_run>' metrics '${_out}/blocks4-gaps/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98")
-  # MIS-23: a face is flown at most max_face_flights (4) times among the last 8 runs. Harsh
-  # harbor seed 89 flew the 40 m north quay 8 times for cells the drift kept turning occupied
-  # along it, into the time limit (3279 s, coverage 1.000 long before); with the cap it ends by
-  # itself (3161 s measured, two targets capped). Both tests of the cap fly the paper's
-  # generator and path cost (view.viewed_layer_m=0, risk.camera_weight=0), the flying the
-  # failure was found on (with VIEW-26 on, seed 89 needs no cap: complete at 2096 s).
+  # MIS-23: a face is flown at most max_face_flights (4) times among the last 8 runs. Found on
+  # harsh harbor seed 89, which flew the 40 m north quay 8 times, into the time limit, for cells
+  # the drift kept turning occupied along it. Since PLAN-26 (a vehicle stopped at the very edge
+  # of validity escapes) that mission needs no cap; the cap stays as the guard for a course that
+  # re-flies one face. Harsh harbor seed 71 (main's flying) has one target capped, and ends by
+  # itself at coverage 1.000 after 1578 s; without the cap (--tune max_face_flights=0, SIM-19)
+  # it flies the face again and takes 2147 s (measured). The second test runs both and asserts
+  # that the uncapped mission records the setting, caps nothing and takes 300 s longer at least:
+  # the cap is what shortens it, and --tune reaches the firmware.
   add_test(NAME sim_harbor_harsh_face_flights_capped
-           COMMAND sh -c "rm -rf '${_out}/harbor-face-cap' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/harbor.yaml' --quiet --noise harsh --seed 89 --tune view.viewed_layer_m=0 --tune risk.camera_weight=0 --out '${_out}/harbor-face-cap' && grep -Eq '\"face_flights_capped\": *[1-9]' '${_out}/harbor-face-cap/autonomy.json' && '$<TARGET_FILE:check_run>' metrics '${_out}/harbor-face-cap/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98")
-  # The same mission with the cap turned off through --tune (SIM-19): it runs into the time
-  # limit again, and autonomy.json records the setting. Shows both that the cap is what ends it
-  # and that --tune reaches the firmware. The cap stays as the guard for a course that re-flies
-  # one face for other reasons.
+           COMMAND sh -c "rm -rf '${_out}/harbor-face-cap' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/harbor.yaml' --quiet --noise harsh --seed 71 --out '${_out}/harbor-face-cap' && grep -Eq '\"face_flights_capped\": *[1-9]' '${_out}/harbor-face-cap/autonomy.json' && '$<TARGET_FILE:check_run>' metrics '${_out}/harbor-face-cap/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98")
   add_test(NAME sim_harbor_harsh_face_flights_uncapped
-           COMMAND sh -c "rm -rf '${_out}/harbor-face-uncapped' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/harbor.yaml' --quiet --noise harsh --seed 89 --tune view.viewed_layer_m=0 --tune risk.camera_weight=0 --tune max_face_flights=0 --out '${_out}/harbor-face-uncapped' && grep -Eq '\"max_face_flights\": *0' '${_out}/harbor-face-uncapped/autonomy.json' && grep -Eq '\"face_flights_capped\": *0' '${_out}/harbor-face-uncapped/autonomy.json' && '$<TARGET_FILE:check_run>' metrics '${_out}/harbor-face-uncapped/metrics.json' --end-reason timeout --max-collisions 0")
+           COMMAND sh -c "rm -rf '${_out}/harbor-face-uncapped' '${_out}/harbor-face-cap2' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/harbor.yaml' --quiet --noise harsh --seed 71 --out '${_out}/harbor-face-cap2' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/harbor.yaml' --quiet --noise harsh --seed 71 --tune max_face_flights=0 --out '${_out}/harbor-face-uncapped' && grep -Eq '\"max_face_flights\": *0' '${_out}/harbor-face-uncapped/autonomy.json' && grep -Eq '\"face_flights_capped\": *0' '${_out}/harbor-face-uncapped/autonomy.json' && '$<TARGET_FILE:check_run>' metrics '${_out}/harbor-face-uncapped/metrics.json' --max-collisions 0 && capped=$(sed -n 's/.*\"mission_time_s\": *\\([0-9.]*\\).*/\\1/p' '${_out}/harbor-face-cap2/metrics.json') && uncapped=$(sed -n 's/.*\"mission_time_s\": *\\([0-9.]*\\).*/\\1/p' '${_out}/harbor-face-uncapped/metrics.json') && echo \"capped $capped s, uncapped $uncapped s\" && awk -v c=\"$capped\" -v u=\"$uncapped\" 'BEGIN { exit !(c > 0 && u >= c + 300) }'")
   # VIEW-26 (off by default; --tune view.viewed_layer_m=1): camera candidates in a layer beside
   # a viewed face are skipped. Harsh blocks4 seed 100 re-flies faces for the cells drift keeps
   # painting beside them and runs into the time limit (4092 s, coverage 1.000 long before); with

@@ -9,7 +9,8 @@ FaceRunParamsError validate(const FaceRunParams& p) {
   const float all[] = {p.standoff_m,      p.lead_m,           p.pivot_distance_m,
                        p.pivot_clearance_m, p.line_clearance_m, p.max_gap_m,
                        p.band_m,          p.max_step_offset_m, p.max_face_m,
-                       p.min_line_m,       p.min_face_m,        p.square_corner_max_rad};
+                       p.min_line_m,       p.min_face_m,        p.square_corner_max_rad,
+                       p.max_direction_sd_rad};
   for (float v : all) {
     if (!std::isfinite(v)) return FaceRunParamsError::not_finite;
   }
@@ -21,6 +22,9 @@ FaceRunParamsError validate(const FaceRunParams& p) {
   }
   if (!(p.square_corner_max_rad >= 0.0f) || p.square_corner_max_rad > 0.25f * kPi) {
     return FaceRunParamsError::square_corner_out_of_range;
+  }
+  if (!(p.max_direction_sd_rad >= 0.0f) || p.max_direction_sd_rad > 0.25f * kPi) {
+    return FaceRunParamsError::direction_sd_out_of_range;
   }
   if (!(p.line_clearance_m > 0.0f) || p.line_clearance_m > p.standoff_m ||
       p.pivot_clearance_m < 0.0f) {
@@ -38,6 +42,8 @@ const char* describe(FaceRunParamsError e) {
       return "face run: lead, pivot distance, gap, band, step offset, max face, min line and min face must be > 0";
     case FaceRunParamsError::square_corner_out_of_range:
       return "face run: the square corner's largest angle must lie in [0, pi/4]";
+    case FaceRunParamsError::direction_sd_out_of_range:
+      return "face run: the largest standard error of a face's direction must lie in [0, pi/4]";
     case FaceRunParamsError::clearance_out_of_order:
       return "face run: need 0 < line clearance <= stand-off and pivot clearance >= 0";
   }
@@ -49,6 +55,8 @@ const char* describe(FaceRunStatus s) {
     case FaceRunStatus::ok: return "ok";
     case FaceRunStatus::no_face: return "no straight wall of min_face_m through the viewpoint's target";
     case FaceRunStatus::line_blocked: return "the stand-off line is blocked near the viewpoint";
+    case FaceRunStatus::direction_uncertain:
+      return "the face's direction is not known to max_direction_sd_rad yet";
     case FaceRunStatus::bad_input: return "non-finite viewpoint or map not ready";
   }
   return "invalid status";
@@ -211,9 +219,9 @@ FaceRunStatus planFaceRun(const Grid& grid, const RiskMap& risk, const Viewpoint
   // beside it fix it. Each fit weighs as the inverse variance of its slope (its length and
   // spread, and how ragged its samples lie); a neighbour more than square_corner_max_rad off
   // square is no square corner and is not used. Off by default (MIS-29).
+  const float probe_m = 0.5f * res;  // walkWall's step across the wall
+  float weight = fit.slopeWeight(probe_m);  // 1 / variance of the slope
   if (params.square_corner_max_rad > 0.0f) {
-    const float probe_m = 0.5f * res;  // walkWall's step across the wall
-    float weight = fit.slopeWeight(probe_m);
     float weighted = slope * weight;
     for (int end = 0; end < 2; ++end) {
       const float t_end = end == 0 ? fit.t_min : fit.t_max;
@@ -237,6 +245,12 @@ FaceRunStatus planFaceRun(const Grid& grid, const RiskMap& risk, const Viewpoint
       slope = weighted / weight;
       offset = fit.offsetFor(slope);
     }
+  }
+  // MIS-30: sd(slope) = 1 / sqrt(weight) <= tan(max sd), as weight * tan^2 >= 1 (no square
+  // root, and a weight of zero, no line known, is uncertain).
+  if (params.max_direction_sd_rad > 0.0f) {
+    const float tan_sd = std::tan(params.max_direction_sd_rad);
+    if (!(weight * tan_sd * tan_sd >= 1.0f)) return FaceRunStatus::direction_uncertain;
   }
   // The fitted wall: along u' from corner c0 to c1; n' outward.
   const Vec2f u_fit = (u0 + slope * n0).normalized();

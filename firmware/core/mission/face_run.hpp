@@ -56,6 +56,14 @@ struct FaceRunParams {
   // well it knows its slope). kSquareCornerMaxRad (10 deg) is the measured setting
   // (host/sim/doc/monte-carlo.md). Must lie in [0, pi/4].
   float square_corner_max_rad = 0.0f;
+  // MIS-30: a face whose fitted direction has a standard error above this is no run yet
+  // (status direction_uncertain; the viewpoint is flown to on its own). The error is that of
+  // the least-squares slope (with MIS-29, of the slopes combined): the samples' scatter about
+  // the line over their spread along it. Early in a structure's mapping a few cells round a
+  // corner fit a diagonal: single-block seed 10 (with MIS-25) flew a run 31 deg off its face,
+  // 26 frames all oblique, on five samples whose slope was known to 12 deg; the runs along
+  // mapped faces are known to 0.3-2 deg. 0 turns the check off. Must lie in [0, pi/4].
+  float max_direction_sd_rad = 0.08726646f;  // 5 deg, the views' own tolerance
 };
 constexpr float kSquareCornerMaxRad = 0.17453293f;  // 10 deg
 
@@ -65,6 +73,7 @@ enum class FaceRunParamsError : std::uint8_t {
   standoff_not_positive,
   lengths_not_positive,  // lead, pivot distance, gap, band, step offset, max face, min line, min face
   square_corner_out_of_range,  // square_corner_max_rad outside [0, pi/4]
+  direction_sd_out_of_range,   // max_direction_sd_rad outside [0, pi/4]
   clearance_out_of_order,  // need 0 < line_clearance <= standoff, pivot_clearance >= 0
 };
 FaceRunParamsError validate(const FaceRunParams& p);
@@ -74,6 +83,7 @@ enum class FaceRunStatus : std::uint8_t {
   ok = 0,
   no_face,         // fewer than three wall samples, or a face shorter than min_face_m
   line_blocked,    // the stand-off line is not valid near the viewpoint, or too short
+  direction_uncertain,  // the face's direction is not known to max_direction_sd_rad (MIS-30)
   bad_input,       // non-finite viewpoint, grid or risk map not ready
 };
 const char* describe(FaceRunStatus s);

@@ -153,9 +153,9 @@ TEST_CASE("MIS-01 a bad mission spec is refused with a reason", "[mission]") {
   REQUIRE(std::string(describe(ExplorerError::bad_sonar)).find("sonar") != std::string::npos);
   // The fresh-return guard's tuning (MIS-20), the run pivot turn (MIS-19), the range arrival's
   // reach (MIS-21), the risk map's (MIS-24), the viewed layer (VIEW-26) and the inspection pass
-  // (MIS-25), the turns in place (MIS-28), the square corners (MIS-29) and the fragment reach
-  // (VIEW-27): each bad field is refused, by name.
-  for (int bad = 0; bad < 26; ++bad) {
+  // (MIS-25), the turns in place (MIS-28), the square corners (MIS-29), the fragment reach
+  // (VIEW-27) and the face direction's error (MIS-30): each bad field is refused, by name.
+  for (int bad = 0; bad < 28; ++bad) {
     ExplorerTuning t;
     CAPTURE(bad);
     if (bad == 0) t.fresh_return_range_m = std::nanf("");
@@ -184,6 +184,8 @@ TEST_CASE("MIS-01 a bad mission spec is refused with a reason", "[mission]") {
     if (bad == 23) t.face_run.square_corner_max_rad = 1.0f;  // MIS-29: beyond pi/4
     if (bad == 24) t.face_run.min_face_m = -1.0f;            // a face-run field of the tuning's
     if (bad == 25) t.view.fragment_reach_m = -1.0f;          // VIEW-27
+    if (bad == 26) t.face_run.max_direction_sd_rad = -0.1f;  // MIS-30
+    if (bad == 27) t.face_run.max_direction_sd_rad = std::nanf("");
     g_explorer.setTuning(t);
     CHECK(g_explorer.configure(wallSpec(), ge) == ExplorerError::bad_tuning);
   }

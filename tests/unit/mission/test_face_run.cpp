@@ -298,6 +298,37 @@ TEST_CASE("MIS-29 a ragged face takes its direction from the clean faces it meet
   CHECK(headingErrorDeg(leaning.heading_rad, 90.0f) < 1.0f);  // 10.3 deg off with the side used
 }
 
+TEST_CASE("MIS-30 a face whose direction the map does not fix yet is no run; a mapped face is",
+          "[face_run][MIS-30]") {
+  // Early in a block's mapping (single-block seed 10): of its north-east corner the sonar has
+  // the last 3 m of the north face and 3 m of the east face. A viewpoint on the north face
+  // 1.25 m from the corner, its normal 9.4 deg off north (as the map's normal was there), finds
+  // the wall round the corner: the fit over its seven samples is 12.8 deg off the face, and the
+  // run along it would be flown so (seed 10's, on five samples, 31 deg).
+  const Block north{5.5f, 6.0f, 2.0f, 5.0f};
+  const Block east{3.0f, 6.0f, 4.5f, 5.0f};
+  makeMap({north, east});
+  const Viewpoint vp = cameraViewpoint(Vec2f(6.0f, 3.75f), 9.4f);
+  FaceRunParams params;
+  const float default_sd_rad = params.max_direction_sd_rad;
+  REQUIRE(default_sd_rad == Approx(degToRad(5.0f)));  // on by default
+  params.max_direction_sd_rad = 0.0f;                 // off
+  FaceRun off_face;
+  REQUIRE(planFaceRun(g_grid, g_risk, vp, params, off_face) == FaceRunStatus::ok);
+  CAPTURE(radToDeg(off_face.heading_rad), off_face.wall_samples);
+  CHECK(headingErrorDeg(off_face.heading_rad, 90.0f) > 5.0f);
+  params.max_direction_sd_rad = default_sd_rad;
+  FaceRun gated;
+  CHECK(planFaceRun(g_grid, g_risk, vp, params, gated) == FaceRunStatus::direction_uncertain);
+  // The same face mapped over its length is known well within 5 deg: a run, as without the gate.
+  const Block whole_north{5.5f, 6.0f, -5.0f, 5.0f};
+  makeMap({whole_north, east});
+  FaceRun mapped;
+  REQUIRE(planFaceRun(g_grid, g_risk, vp, params, mapped) == FaceRunStatus::ok);
+  CHECK(headingErrorDeg(mapped.heading_rad, 90.0f) < 1.0f);
+  CHECK(std::string(describe(FaceRunStatus::direction_uncertain)).find("direction") != std::string::npos);
+}
+
 TEST_CASE("MIS-18 bad inputs get a defined answer; planning a run allocates nothing", "[face_run]") {
   const Block block{0.0f, 4.0f, -6.0f, 6.0f};
   makeMap({block});
@@ -332,6 +363,12 @@ TEST_CASE("MIS-18 bad inputs get a defined answer; planning a run allocates noth
   CHECK(validate(p) == FaceRunParamsError::square_corner_out_of_range);
   p.square_corner_max_rad = std::nanf("");
   CHECK(validate(p) == FaceRunParamsError::not_finite);
+  p = FaceRunParams{};
+  p.max_direction_sd_rad = -0.01f;  // MIS-30
+  CHECK(validate(p) == FaceRunParamsError::direction_sd_out_of_range);
+  p.max_direction_sd_rad = 1.0f;
+  CHECK(validate(p) == FaceRunParamsError::direction_sd_out_of_range);
+  CHECK(std::string(describe(FaceRunParamsError::direction_sd_out_of_range)).find("direction") != std::string::npos);
   CHECK(std::string(describe(FaceRunParamsError::square_corner_out_of_range)).find("square corner") != std::string::npos);
   CHECK(std::string(describe(FaceRunParamsError::clearance_out_of_order)).find("clearance") != std::string::npos);
   CHECK(std::string(describe(FaceRunStatus::line_blocked)).find("blocked") != std::string::npos);
