@@ -117,7 +117,8 @@ if(TARGET uvp-sim)
   # MIS-23: a face is flown at most max_face_flights (4) times among the last 8 runs. Found on
   # harsh harbor seed 89, which flew the 40 m north quay 8 times, into the time limit, for cells
   # the drift kept turning occupied along it. Since PLAN-26 (a vehicle stopped at the very edge
-  # of validity escapes) that mission needs no cap; the cap stays as the guard for a course that
+  # of validity escapes) it completes uncapped, at 2072 s, with none of its targets given up as
+  # unreachable (7 before); the cap stays as the guard for a course that
   # re-flies one face. Harsh harbor seed 71 (main's flying) has one target capped, and ends by
   # itself at coverage 1.000 after 1578 s; without the cap (--tune max_face_flights=0, SIM-19)
   # it flies the face again and takes 2147 s (measured). The second test runs both and asserts

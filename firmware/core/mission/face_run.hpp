@@ -21,7 +21,8 @@
 // The stand-off line is cut where it comes closer than `line_clearance_m` to any obstacle (a
 // reflex corner, a neighbouring structure) and must be a valid motion as a whole. Optionally
 // (MIS-29, `square_corner_max_rad`, off by default) the faces meeting this one at square
-// corners are fitted too and fix its direction with it.
+// corners are fitted too and fix its direction with it. A face whose direction the fit does not
+// fix to `max_direction_sd_rad` (5 deg) is no run yet (MIS-30).
 //
 // Pure function of the grid and the risk map; no allocation; every loop bounded by the walk
 // length (max_face_m / resolution) times the band (2 band_m / resolution).
