@@ -20,12 +20,11 @@ FaceRunParamsError validate(const FaceRunParams& p) {
       !(p.min_line_m > 0.0f) || !(p.min_face_m > 0.0f)) {
     return FaceRunParamsError::lengths_not_positive;
   }
-  if (!(p.square_corner_max_rad >= 0.0f) || p.square_corner_max_rad > 0.25f * kPi) {
-    return FaceRunParamsError::square_corner_out_of_range;
-  }
-  if (!(p.max_direction_sd_rad >= 0.0f) || p.max_direction_sd_rad > 0.25f * kPi) {
-    return FaceRunParamsError::direction_sd_out_of_range;
-  }
+  // Both angles are tolerances about a face's direction: [0, pi/4], past which a corner is no
+  // longer told from its faces.
+  auto quarterTurn = [](float a_rad) { return a_rad >= 0.0f && a_rad <= 0.25f * kPi; };
+  if (!quarterTurn(p.square_corner_max_rad)) return FaceRunParamsError::square_corner_out_of_range;
+  if (!quarterTurn(p.max_direction_sd_rad)) return FaceRunParamsError::direction_sd_out_of_range;
   if (!(p.line_clearance_m > 0.0f) || p.line_clearance_m > p.standoff_m ||
       p.pivot_clearance_m < 0.0f) {
     return FaceRunParamsError::clearance_out_of_order;
