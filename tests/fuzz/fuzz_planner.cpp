@@ -216,11 +216,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Vec2f start = fuzzPoint(in, geo);
   const std::uint32_t seed = in.u32();
   RrtStatus st = rrt->start(g_risk, start, goal, seed);
+  // PLAN-26: an endpoint is a valid state too (stricter by motionValid's rounding margin only).
+  UVP_FUZZ_CHECK(!g_risk.endpointValid(start) || g_risk.stateValid(start));
+  UVP_FUZZ_CHECK(!g_risk.endpointValid(goal) || g_risk.stateValid(goal));
   if (!isFinite(start) || !isFinite(goal)) {
     UVP_FUZZ_CHECK(st == RrtStatus::bad_input);
-  } else if (!g_risk.stateValid(start)) {
+  } else if (!g_risk.endpointValid(start)) {  // PLAN-26: a point a motion can leave
     UVP_FUZZ_CHECK(st == RrtStatus::start_invalid);
-  } else if (!g_risk.stateValid(goal)) {
+  } else if (!g_risk.endpointValid(goal)) {
     UVP_FUZZ_CHECK(st == RrtStatus::goal_invalid);
   } else {
     UVP_FUZZ_CHECK(st == RrtStatus::ok);
