@@ -80,7 +80,8 @@ if(TARGET uvp-sim)
 endif()
 
 # Face runs (MIS-18, firmware/core/mission/sdd.md): single-block, seed 1, default noise, views
-# within 5 deg >= 0.85 (0.93 measured; 0.49 flying viewpoint to viewpoint). Harsh harbor, seed 3:
+# within 5 deg >= 0.85 (1.000 measured with the inspection pass, MIS-31; 0.93 before it; 0.49
+# flying viewpoint to viewpoint). Harsh harbor, seed 3:
 # a corner viewpoint whose run passed 2.5 m from it was chosen again after every run, for ever
 # (timeout at 3279 s); since a viewpoint is not flown to again after its run, the mission ends by
 # itself.
@@ -89,49 +90,54 @@ if(TARGET uvp-sim)
            COMMAND sh -c "rm -rf '${_out}/face-runs' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/single-block.yaml' --quiet --seed 1 --out '${_out}/face-runs' && '$<TARGET_FILE:check_run>' metrics '${_out}/face-runs/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98 --min-views 0.85")
   add_test(NAME sim_harbor_harsh_no_repeated_run
            COMMAND sh -c "rm -rf '${_out}/harbor-repeat' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/harbor.yaml' --quiet --noise harsh --seed 3 --out '${_out}/harbor-repeat' && '$<TARGET_FILE:check_run>' metrics '${_out}/harbor-repeat/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98")
-  # Pivot transits: single-block seed 6 reaches views >= 0.90 (1.000 measured; 0.709 with an
-  # RRT* path to every run's entry, which rounded two faces within camera range).
+  # Pivot transits: single-block seed 6 reaches views >= 0.90 (0.946 measured with MIS-31's
+  # pass, 1.000 before it; 0.709 with an RRT* path to every run's entry, which
+  # rounded two faces within camera range).
   add_test(NAME sim_pivot_transit_views
            COMMAND sh -c "rm -rf '${_out}/pivot-transit' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/single-block.yaml' --quiet --seed 6 --out '${_out}/pivot-transit' && '$<TARGET_FILE:check_run>' metrics '${_out}/pivot-transit/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98 --min-views 0.90")
   # A viewpoint chosen again inside its own run's line turns tabu without a second flight:
-  # blocks4 seed 15 drops two and reaches views >= 0.90 (0.924 measured). Chosen when the
-  # camera-aware planner (PLAN-24) changed the courses: seed 6, the seed of the rule's own
-  # measurement (0.926; 0.834 when the repeats were flown to on their own, RRT* paths into the
-  # gaps between the blocks), now ends at 0.882.
+  # blocks4 seed 20 drops two and reaches views >= 0.90 (0.956 measured). Seed 6 was the rule's
+  # own measurement (0.926; 0.834 when the repeats were flown to on their own, RRT* paths into
+  # the gaps between the blocks); seed 15 took over on the camera-aware planner's courses
+  # (PLAN-24), and seed 20 on the inspection pass's (MIS-31), where seed 15 drops none.
   add_test(NAME sim_run_repeat_dropped_views
-           COMMAND sh -c "rm -rf '${_out}/run-repeat' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/blocks4.yaml' --quiet --seed 15 --out '${_out}/run-repeat' && grep -Eq '\"run_repeats_dropped\": *[1-9]' '${_out}/run-repeat/autonomy.json' && '$<TARGET_FILE:check_run>' metrics '${_out}/run-repeat/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98 --min-views 0.90")
+           COMMAND sh -c "rm -rf '${_out}/run-repeat' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/blocks4.yaml' --quiet --seed 20 --out '${_out}/run-repeat' && grep -Eq '\"run_repeats_dropped\": *[1-9]' '${_out}/run-repeat/autonomy.json' && '$<TARGET_FILE:check_run>' metrics '${_out}/run-repeat/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98 --min-views 0.90")
   # MIS-19: a run whose line was cut at its start (the quay's reflex corner) is entered by a turn
-  # in place on the line's start: harbor seed 36 flies four and reaches views >= 0.90 (0.924
-  # measured; 0.887 with the turn off, --tune run_pivot_turn_rad=4, where the vehicle rounds the
-  # corner onto the line and converges on it at a few degrees). Seed 1, measured when the rule
-  # landed (0.923 against 0.896), ends at 0.897 on the camera-aware planner's courses.
+  # in place on the line's start: harbor seed 36 flies three and reaches views >= 0.90 (0.963
+  # measured with MIS-31's pass, 0.952 with the turn off, --tune run_pivot_turn_rad=4; at the
+  # transit speed 0.924 against 0.887, where the vehicle rounds the corner onto the line and
+  # converges on it at a few degrees). Seed 1, measured when the rule landed (0.923 against
+  # 0.896), ended at 0.897 on the camera-aware planner's courses.
   add_test(NAME sim_harbor_cut_line_pivot_views
            COMMAND sh -c "rm -rf '${_out}/harbor-pivot' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/harbor.yaml' --quiet --seed 36 --out '${_out}/harbor-pivot' && grep -Eq '\"line_start_pivots\": *[1-9]' '${_out}/harbor-pivot/autonomy.json' && '$<TARGET_FILE:check_run>' metrics '${_out}/harbor-pivot/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98 --min-views 0.90")
   # MIS-19, the other side: on blocks4 a line cut at its start by the neighbouring block across
-  # a gap is entered without the turn in place (seed 5: one such line met and refused the turn;
+  # a gap is entered without the turn in place (seed 21: one such line met and refused the turn;
   # `neighbour_cut_lines` counts exactly those refusals). A turn elsewhere in the mission, at a
-  # line not cut by a neighbour, is MIS-19's own: since MIS-21 seed 5 flies one, as seeds 7, 13
-  # and 22 do, so the mission's total of pivots is no longer asserted to be 0.
+  # line not cut by a neighbour, is MIS-19's own, so the mission's total of pivots is not
+  # asserted (seed 21 flies none). Seed 5, where the rule was found, meets no such line on the
+  # inspection pass's courses (MIS-31).
   add_test(NAME sim_blocks4_no_gap_pivots
-           COMMAND sh -c "rm -rf '${_out}/blocks4-gaps' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/blocks4.yaml' --quiet --seed 5 --out '${_out}/blocks4-gaps' && grep -Eq '\"neighbour_cut_lines\": *[1-9]' '${_out}/blocks4-gaps/autonomy.json' && '$<TARGET_FILE:check_run>' metrics '${_out}/blocks4-gaps/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98")
+           COMMAND sh -c "rm -rf '${_out}/blocks4-gaps' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/blocks4.yaml' --quiet --seed 21 --out '${_out}/blocks4-gaps' && grep -Eq '\"neighbour_cut_lines\": *[1-9]' '${_out}/blocks4-gaps/autonomy.json' && '$<TARGET_FILE:check_run>' metrics '${_out}/blocks4-gaps/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98")
   # MIS-23: a face is flown at most max_face_flights (4) times among the last 8 runs. Found on
   # harsh harbor seed 89, which flew the 40 m north quay 8 times, into the time limit, for cells
   # the drift kept turning occupied along it. Since PLAN-26 (a vehicle stopped at the very edge
   # of validity escapes) it completes uncapped, at 2072 s, with none of its targets given up as
   # unreachable (7 before); the cap stays as the guard for a course that
-  # re-flies one face. Harsh harbor seed 71 (main's flying) has one target capped, and ends by
-  # itself at coverage 1.000 after 1578 s; without the cap (--tune max_face_flights=0, SIM-19)
-  # it flies the face again and takes 2147 s (measured). The second test runs both and asserts
+  # re-flies one face. Harsh harbor seed 22 (with the inspection pass, MIS-31) has three targets
+  # capped, and ends by itself at coverage 1.000 after 2322 s; without the cap (--tune
+  # max_face_flights=0, SIM-19) it flies the face again and takes 2765 s (measured; seed 71,
+  # the test's seed before MIS-31, caps none now). The second test runs both and asserts
   # that the uncapped mission records the setting, caps nothing and takes 300 s longer at least:
   # the cap is what shortens it, and --tune reaches the firmware.
   add_test(NAME sim_harbor_harsh_face_flights_capped
-           COMMAND sh -c "rm -rf '${_out}/harbor-face-cap' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/harbor.yaml' --quiet --noise harsh --seed 71 --out '${_out}/harbor-face-cap' && grep -Eq '\"face_flights_capped\": *[1-9]' '${_out}/harbor-face-cap/autonomy.json' && '$<TARGET_FILE:check_run>' metrics '${_out}/harbor-face-cap/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98")
+           COMMAND sh -c "rm -rf '${_out}/harbor-face-cap' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/harbor.yaml' --quiet --noise harsh --seed 22 --out '${_out}/harbor-face-cap' && grep -Eq '\"face_flights_capped\": *[1-9]' '${_out}/harbor-face-cap/autonomy.json' && '$<TARGET_FILE:check_run>' metrics '${_out}/harbor-face-cap/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98")
   add_test(NAME sim_harbor_harsh_face_flights_uncapped
-           COMMAND sh -c "rm -rf '${_out}/harbor-face-uncapped' '${_out}/harbor-face-cap2' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/harbor.yaml' --quiet --noise harsh --seed 71 --out '${_out}/harbor-face-cap2' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/harbor.yaml' --quiet --noise harsh --seed 71 --tune max_face_flights=0 --out '${_out}/harbor-face-uncapped' && grep -Eq '\"max_face_flights\": *0' '${_out}/harbor-face-uncapped/autonomy.json' && grep -Eq '\"face_flights_capped\": *0' '${_out}/harbor-face-uncapped/autonomy.json' && '$<TARGET_FILE:check_run>' metrics '${_out}/harbor-face-uncapped/metrics.json' --max-collisions 0 && capped=$(sed -n 's/.*\"mission_time_s\": *\\([0-9.]*\\).*/\\1/p' '${_out}/harbor-face-cap2/metrics.json') && uncapped=$(sed -n 's/.*\"mission_time_s\": *\\([0-9.]*\\).*/\\1/p' '${_out}/harbor-face-uncapped/metrics.json') && echo \"capped $capped s, uncapped $uncapped s\" && awk -v c=\"$capped\" -v u=\"$uncapped\" 'BEGIN { exit !(c > 0 && u >= c + 300) }'")
+           COMMAND sh -c "rm -rf '${_out}/harbor-face-uncapped' '${_out}/harbor-face-cap2' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/harbor.yaml' --quiet --noise harsh --seed 22 --out '${_out}/harbor-face-cap2' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/harbor.yaml' --quiet --noise harsh --seed 22 --tune max_face_flights=0 --out '${_out}/harbor-face-uncapped' && grep -Eq '\"max_face_flights\": *0' '${_out}/harbor-face-uncapped/autonomy.json' && grep -Eq '\"face_flights_capped\": *0' '${_out}/harbor-face-uncapped/autonomy.json' && '$<TARGET_FILE:check_run>' metrics '${_out}/harbor-face-uncapped/metrics.json' --max-collisions 0 && capped=$(sed -n 's/.*\"mission_time_s\": *\\([0-9.]*\\).*/\\1/p' '${_out}/harbor-face-cap2/metrics.json') && uncapped=$(sed -n 's/.*\"mission_time_s\": *\\([0-9.]*\\).*/\\1/p' '${_out}/harbor-face-uncapped/metrics.json') && echo \"capped $capped s, uncapped $uncapped s\" && awk -v c=\"$capped\" -v u=\"$uncapped\" 'BEGIN { exit !(c > 0 && u >= c + 300) }'")
   # VIEW-26 (off by default; --tune view.viewed_layer_m=1): camera candidates in a layer beside
   # a viewed face are skipped. Harsh blocks4 seed 100 re-flies faces for the cells drift keeps
   # painting beside them and runs into the time limit (4092 s, coverage 1.000 long before); with
-  # the rule it ends by itself (2907 s measured) and has skipped such candidates.
+  # the rule it ends by itself (2390 s measured with MIS-31's pass, 2907 s before) and has
+  # skipped such candidates.
   add_test(NAME sim_blocks4_harsh_viewed_layer_ends
            COMMAND sh -c "rm -rf '${_out}/blocks4-layer' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/blocks4.yaml' --quiet --noise harsh --seed 100 --tune view.viewed_layer_m=1 --out '${_out}/blocks4-layer' && grep -Eq '\"viewed_layer_skips\": *[1-9]' '${_out}/blocks4-layer/autonomy.json' && '$<TARGET_FILE:check_run>' metrics '${_out}/blocks4-layer/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98")
   # SIM-19: an unknown --tune key is refused (exit 2) with a message that names it.
@@ -143,6 +149,20 @@ if(TARGET uvp-sim)
                        sim_harbor_harsh_face_flights_uncapped sim_cli_tune_unknown_key_refused
                        sim_blocks4_harsh_viewed_layer_ends
                        PROPERTIES LABELS sim TIMEOUT 300)
+endif()
+
+# Issue 7's acceptance, as the issue states it: on each sample world, seeds 1 to 10 at default
+# noise, every mission ends complete with no collision, coverage >= 0.98 and views within 5 deg
+# >= 0.90. Met since MIS-31 (the inspection pass on by default); the lowest views are 0.912 /
+# 0.924 / 0.906 (single-block / harbor / blocks4), so a change that costs a seed a little of its
+# square flying fails here, on purpose. One campaign per world; about 5 / 15 / 30 s of wall time.
+if(TARGET uvp-sim)
+  foreach(world single-block harbor blocks4)
+    add_test(NAME sim_issue7_${world}_seeds_1_10
+             COMMAND sh -c "rm -rf '${_out}/issue7-${world}' && '$<TARGET_FILE:uvp-sim>' '${CMAKE_CURRENT_SOURCE_DIR}/worlds/${world}.yaml' --quiet --seeds 1..10 --out '${_out}/issue7-${world}' && for s in 1 2 3 4 5 6 7 8 9 10; do '$<TARGET_FILE:check_run>' metrics '${_out}/issue7-${world}/seed-'$s'/metrics.json' --end-reason complete --max-collisions 0 --min-coverage 0.98 --min-views 0.90 || exit 1; done")
+    set_tests_properties(sim_issue7_${world}_seeds_1_10 PROPERTIES LABELS sim TIMEOUT 300)
+  endforeach()
+  set_tests_properties(sim_issue7_blocks4_seeds_1_10 PROPERTIES COST 40)
 endif()
 
 # Unseen worlds (issue 4): outlines the method was not tuned on. In-process, seed 1 each: the

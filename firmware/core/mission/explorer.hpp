@@ -133,6 +133,9 @@ inline RiskParams missionRiskParams() {
 
 // Tuning of the method; every unit's own parameters plus the schedule that ties them together.
 // Defaults are the ones the simulated missions were run with (see sdd.md).
+// MIS-31: the inspection pass's speed on by default (ExplorerTuning::inspection_speed_mps).
+inline constexpr float kInspectionSpeedMps = 0.15f;
+
 struct ExplorerTuning {
   MapperParams mapper{};    // sonar, depth and camera fields are overwritten from the MissionSpec
   ViewParams view{};  // camera side, ranges, vehicle radius overwritten from the MissionSpec; VIEW-26 off
@@ -175,15 +178,18 @@ struct ExplorerTuning {
   // MIS-25: along a face run's face (between FaceRun::face_start_ne and face_end_ne) with the
   // heading within inspection_heading_rad of the run's, the camera is square on the face and the
   // surge is held to at most inspection_speed_mps: the face is imaged, and swept by the sonar,
-  // more densely than at the transit speed (at 0.2 m/s, twice). Only a face's first
+  // more densely than at the transit speed (at 0.15 m/s, 2.7 times). Only a face's first
   // inspection_flights flights are slowed (MIS-23 counts the flights flown to their end); later
-  // ones fly again only what the passes before missed (cells turned occupied since). 0, or a
-  // speed at or above the vehicle's limit: off (the paper's flying, the default: it raises
-  // views_within_5deg only by adding square frames, host/sim/doc/monte-carlo.md); a negative or
-  // non-finite speed, or a heading band outside [0, pi], is refused (bad_tuning).
-  float inspection_speed_mps = 0.0f;
+  // ones fly again only what the passes before missed (cells turned occupied since). On by
+  // default at 0.15 m/s for two flights (MIS-31): with MIS-29 and VIEW-27 it is the setting
+  // under which seeds 1-10 of every sample world reach views_within_5deg >= 0.90 (issue 7),
+  // where the transit speed cannot (blocks4's ceiling is about 0.90); it does so by adding
+  // square frames, and missions take 35-45 % longer (host/sim/doc/monte-carlo.md). 0, or a speed
+  // at or above the vehicle's limit: off (the paper's flying); a negative or non-finite speed,
+  // or a heading band outside [0, pi], is refused (bad_tuning).
+  float inspection_speed_mps = kInspectionSpeedMps;
   float inspection_heading_rad = degToRad(5.0f);  // the views_within_5deg band
-  std::uint32_t inspection_flights = 1;
+  std::uint32_t inspection_flights = 2;
   // MIS-28, off by default: a turn in place goes the longer way round when the camera then sweeps
   // less structure obliquely (see Explorer::preferredTurnSign), if that way is at most
   // long_turn_max_rad (0: always the shorter way; 270 deg, kLongTurnMaxRad, allows a quarter

@@ -19,9 +19,9 @@
 //   neighbouring structure across a gap), the first such point on the line's own extension, up
 //   to the same distance, is the pivot; otherwise the run starts or ends on the line.
 // The stand-off line is cut where it comes closer than `line_clearance_m` to any obstacle (a
-// reflex corner, a neighbouring structure) and must be a valid motion as a whole. Optionally
-// (MIS-29, `square_corner_max_rad`, off by default) the faces meeting this one at square
-// corners are fitted too and fix its direction with it. A face whose direction the fit does not
+// reflex corner, a neighbouring structure) and must be a valid motion as a whole. The faces
+// meeting this one at square corners are fitted too and fix its direction with it (MIS-29,
+// `square_corner_max_rad`, 10 deg; 0 turns it off). A face whose direction the fit does not
 // fix to `max_direction_sd_rad` (5 deg) is no run yet (MIS-30).
 //
 // Pure function of the grid and the risk map; no allocation; every loop bounded by the walk
@@ -38,6 +38,8 @@
 
 namespace uvp {
 
+constexpr float kSquareCornerMaxRad = 0.17453293f;  // 10 deg (MIS-29)
+
 struct FaceRunParams {
   float standoff_m = 2.5f;         // from the wall, as the camera viewpoints (ViewParams)
   float lead_m = 2.5f;             // line beyond each face end: LOS lookahead + half a metre
@@ -52,11 +54,11 @@ struct FaceRunParams {
   // Shorter faces are no run: over a few cells the wall's direction is not known to 5 deg (a
   // 2 m face seen at grazing angles gave a line 8 deg off).
   float min_face_m = 3.0f;
-  // MIS-29, off by default (0): the faces meeting this one at its ends, where their fitted
-  // lines lie within this of square to it, fix its direction with it (each fit weighted by how
-  // well it knows its slope). kSquareCornerMaxRad (10 deg) is the measured setting
-  // (host/sim/doc/monte-carlo.md). Must lie in [0, pi/4].
-  float square_corner_max_rad = 0.0f;
+  // MIS-29: the faces meeting this one at its ends, where their fitted lines lie within this of
+  // square to it, fix its direction with it (each fit weighted by how well it knows its slope).
+  // On by default at kSquareCornerMaxRad (10 deg, the measured setting,
+  // host/sim/doc/monte-carlo.md; MIS-31); 0 turns it off. Must lie in [0, pi/4].
+  float square_corner_max_rad = kSquareCornerMaxRad;
   // MIS-30: a face whose fitted direction has a standard error above this is no run yet
   // (status direction_uncertain; the viewpoint is flown to on its own). The error is that of
   // the least-squares slope (with MIS-29, of the slopes combined): the samples' scatter about
@@ -66,7 +68,6 @@ struct FaceRunParams {
   // mapped faces are known to 0.3-2 deg. 0 turns the check off. Must lie in [0, pi/4].
   float max_direction_sd_rad = 0.08726646f;  // 5 deg, the views' own tolerance
 };
-constexpr float kSquareCornerMaxRad = 0.17453293f;  // 10 deg
 
 enum class FaceRunParamsError : std::uint8_t {
   ok = 0,

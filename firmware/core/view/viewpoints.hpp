@@ -96,11 +96,11 @@ struct ViewParams {
   // Camera viewpoints: inside the camera's 0.5..5 m range with margin on both sides; at 2.5 m the
   // 60 deg footprint is ~2.9 m wide, and the vehicle circle (0.8 m) keeps 1.7 m of water.
   float camera_standoff_m = 2.5f;
-  // VIEW-27, off by default (0): the surface cells of a fragment too small to be a structure,
-  // within this of a usable structure's obstacle cell, are camera candidates of that structure.
-  // 1.5 m (kFragmentReachM) is the measured setting (host/sim/doc/monte-carlo.md). Must lie in
-  // [0, kMaxFragmentReachM].
-  float fragment_reach_m = 0.0f;
+  // VIEW-27: the surface cells of a fragment too small to be a structure, within this of a
+  // usable structure's obstacle cell, are camera candidates of that structure. On by default
+  // at kFragmentReachM (1.5 m, the measured setting, host/sim/doc/monte-carlo.md; MIS-31);
+  // 0 turns it off. Must lie in [0, kMaxFragmentReachM].
+  float fragment_reach_m = kFragmentReachM;
   float camera_min_range_m = 0.5f;  // camera_standoff_m must lie in [min, max]
   float camera_max_range_m = 5.0f;
   // About half the camera footprint width: neighbouring camera viewpoints still overlap.

@@ -637,8 +637,12 @@ TEST_CASE("MIS-16 a vehicle still turning onto its path never runs its bow into 
   // whenever a new path has just been adopted: the path leads away, and until the vehicle has
   // turned the LOS surge would carry it along its bow, towards the wall. Whenever the vehicle
   // is told to move while more than aligned_heading_rad off the LOS heading, the straight run
-  // along its bow for the time the turn takes must be a valid motion.
-  BlockScene scene;
+  // along its bow for the time the turn takes must be a valid motion. At the transit speed
+  // throughout (no inspection pass, MIS-25): the faster the surge, the further the bow carries,
+  // and at the pass's 0.15 m/s the run along the bow stays valid without a hold.
+  ExplorerTuning transit;
+  transit.inspection_speed_mps = 0.0f;
+  BlockScene scene(transit);
   const float aligned = g_explorer.tuning().aligned_heading_rad;
   const float yaw_rate = wallSpec().vehicle.max_yaw_rate_rad_s;
   std::uint64_t flown_before = 0;

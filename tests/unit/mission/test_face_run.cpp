@@ -266,7 +266,8 @@ TEST_CASE("MIS-29 a ragged face takes its direction from the clean faces it meet
   makeMap({west, south, north, proud});
   const Viewpoint vp = cameraViewpoint(Vec2f(6.0f, -3.0f), 0.0f);  // heading east, camera south
   FaceRunParams params;
-  REQUIRE(params.square_corner_max_rad == 0.0f);  // off by default
+  REQUIRE(params.square_corner_max_rad == kSquareCornerMaxRad);  // on by default (MIS-31)
+  params.square_corner_max_rad = 0.0f;                             // off: the face's own fit
   FaceRun alone;
   REQUIRE(planFaceRun(g_grid, g_risk, vp, params, alone) == FaceRunStatus::ok);
   CAPTURE(radToDeg(alone.heading_rad));

@@ -313,7 +313,9 @@ TEST_CASE("MIS-28 harbor: turns in place go the way the camera sweeps less of th
   // The reflex corner of harbor seed 1: each pass from one quay's run to the next turns in place
   // there. Oblique frames on structure taken turning in place (below 0.1 m/s, turning faster
   // than 5 deg/s): off (the default), on (up to kLongTurnMaxRad), and on without weighing the
-  // glances at cells not yet viewed.
+  // glances at cells not yet viewed. Flown as when the rule was measured, before MIS-31: the
+  // faces at the transit speed, without MIS-29's square corners or VIEW-27's fragments (with
+  // them the same seed turns at the corner the same way either setting).
   const World w = loadWorldFile(test::worldsDir() + "/harbor.yaml");
   struct Flight {
     int oblique_turning = 0;
@@ -321,6 +323,9 @@ TEST_CASE("MIS-28 harbor: turns in place go the way the camera sweeps less of th
   };
   auto fly = [&](float long_turn_max_rad, bool keeps_new_views) {
     uvp::ExplorerTuning t;
+    t.inspection_speed_mps = 0.0f;
+    t.face_run.square_corner_max_rad = 0.0f;
+    t.view.fragment_reach_m = 0.0f;
     t.long_turn_max_rad = long_turn_max_rad;
     t.long_turn_keeps_new_views = keeps_new_views;
     FirmwareAutonomy fw(t, {});

@@ -430,8 +430,9 @@ TEST_CASE("VIEW-V19 a fragment within 1.5 m of a structure is a piece of its fac
   paintRect(g_grid, 23, 30, 24, 30, CellLabel::occupied);
   ViewParams unmerged;  // every candidate kept, so that the fragment's own can be seen
   unmerged.merge_radius_m = 0.0f;
-  // Off by default: the fragment is skipped, as any untracked cell.
-  REQUIRE(unmerged.fragment_reach_m == 0.0f);
+  // On by default (MIS-31); off, the fragment is skipped, as any untracked cell.
+  REQUIRE(unmerged.fragment_reach_m == kFragmentReachM);
+  unmerged.fragment_reach_m = 0.0f;
   REQUIRE(run(unmerged) == GenerateStatus::ok);
   for (const Viewpoint& vp : g_set) CHECK_FALSE((vp.target.east == 15 && vp.target.north >= 23 && vp.target.north <= 24));
   CHECK(g_gen.stats().camera_fragments == 0);

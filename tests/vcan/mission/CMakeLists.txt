@@ -1,7 +1,8 @@
 # vcan mission (issue 7): uvp-fw and uvp-sim as separate processes on vcan0 in user-mode Linux,
 # on the built-in single block, under three minutes of wall time. Time scale 8 (a test aid, both
-# processes on mission time = CLOCK_MONOTONIC * 8): a 250..500 s mission takes 30..65 s of wall
-# time; at 8 no safety fault was seen in the heartbeats (only a few informational overruns).
+# processes on mission time = CLOCK_MONOTONIC * 8): a 250..750 s mission takes 30..95 s of wall
+# time (seed 1 with the inspection pass, MIS-31: 742 s, 98 s with the boot); at 8 no safety
+# fault was seen in the heartbeats (only a few informational overruns).
 # Asserts end_reason complete, zero collisions and coverage >= 0.95 from metrics.json.
 # check_run is defined later (tests/sim); the generator expression resolves it at generate time.
 if(TARGET uvp-sim AND TARGET uvp-fw)
