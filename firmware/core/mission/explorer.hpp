@@ -184,7 +184,7 @@ struct ExplorerTuning {
   // default at 0.15 m/s for two flights (MIS-31): with MIS-29 and VIEW-27 it is the setting
   // under which seeds 1-10 of every sample world reach views_within_5deg >= 0.90 (issue 7),
   // where the transit speed cannot (blocks4's ceiling is about 0.90); it does so by adding
-  // square frames, and missions take 35-45 % longer (host/sim/doc/monte-carlo.md). 0, or a speed
+  // square frames, and missions take 33-46 % longer (host/sim/doc/monte-carlo.md). 0, or a speed
   // at or above the vehicle's limit: off (the paper's flying); a negative or non-finite speed,
   // or a heading band outside [0, pi], is refused (bad_tuning).
   float inspection_speed_mps = kInspectionSpeedMps;
