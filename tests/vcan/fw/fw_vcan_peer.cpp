@@ -490,15 +490,20 @@ void scenarioServoStall(Session& s) {
   const TimeUs t_last_move = s.last_status_sent;
   const proto::ServoCommandMsg sv0 = s.peer.inbox().last_servo;
   s.peer.head_stuck = true;
-  std::uint32_t sv_before = 0;  // servo commands seen before the step that saw the fault
+  // Servo commands seen up to two steps before the one that saw the fault. The firmware sends
+  // the fallback command and then the heartbeat with the fault in the same tick, and the peer
+  // can read them in consecutive steps (it polls between the two sends under load: CI saw
+  // it once), so "at once" is: in the step of the fault or the one before it.
+  std::uint32_t sv_one_before = 0, sv_two_before = 0;
   const TimeUs t_fault = s.waitFor(
       [&] {
         if (hasBits(s, kFaultServo)) return true;
-        sv_before = s.peer.inbox().servo_commands;
+        sv_two_before = sv_one_before;
+        sv_one_before = s.peer.inbox().servo_commands;
         return false;
       },
       stall_us + 3000000);
-  const bool commanded_at_once = s.peer.inbox().servo_commands > sv_before;
+  const bool commanded_at_once = s.peer.inbox().servo_commands > sv_two_before;
   // The last status that moved by more than the stall epsilon may be one step before the last
   // moving step (the head turns at a sector limit): 150 ms of slack below.
   const TimeUs after = t_fault - t_last_move;
